@@ -1,0 +1,109 @@
+cmake_minimum_required(VERSION 3.18)
+project(aeroqp VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(AEROQP_BUILD_PYTHON "Build the pybind11 module aeroqp._core" ON)
+option(AEROQP_BUILD_TESTS "Build the C++ tests" ON)
+option(AEROQP_BUILD_BENCH "Build the C++ benchmarks" ON)
+option(AEROQP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AEROQP_DEV_INPLACE "Place the built module in python/aeroqp for PYTHONPATH=python development" OFF)
+
+# Eigen, cereal and proxsuite come from the cmeel wheels of the Python environment (see BUILD-NOTES).
+find_package(Python COMPONENTS Interpreter Development.Module)
+if(Python_Interpreter_FOUND)
+  execute_process(
+    COMMAND "${Python_EXECUTABLE}" -m cmeel cmake
+    OUTPUT_VARIABLE AEROQP_CMEEL_PREFIX
+    OUTPUT_STRIP_TRAILING_WHITESPACE
+    ERROR_QUIET)
+  if(AEROQP_CMEEL_PREFIX)
+    list(APPEND CMAKE_PREFIX_PATH "${AEROQP_CMEEL_PREFIX}")
+  endif()
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(proxsuite REQUIRED COMPONENTS proxsuite)
+
+if(AEROQP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- the kernel: a plain C++ library, usable without Python -------------------------------------
+file(GLOB_RECURSE AEROQP_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp")
+add_library(aeroqp_core STATIC ${AEROQP_SOURCES})
+add_library(aeroqp::core ALIAS aeroqp_core)
+set_target_properties(aeroqp_core PROPERTIES EXPORT_NAME core OUTPUT_NAME aeroqp)
+target_include_directories(aeroqp_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:include>)
+# proxsuite is header-only and used only inside the library sources: not part of the exported interface.
+target_link_libraries(aeroqp_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:proxsuite::proxsuite>)
+target_compile_options(aeroqp_core PRIVATE -Wall -Wextra)
+
+# ---- Python bindings -----------------------------------------------------------------------------
+if(AEROQP_BUILD_PYTHON)
+  find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
+  execute_process(
+    COMMAND "${Python_EXECUTABLE}" -c "import pybind11; print(pybind11.get_cmake_dir())"
+    OUTPUT_VARIABLE AEROQP_PYBIND11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  find_package(pybind11 CONFIG REQUIRED HINTS "${AEROQP_PYBIND11_DIR}")
+  file(GLOB AEROQP_BINDINGS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/bindings/*.cpp")
+  pybind11_add_module(_core ${AEROQP_BINDINGS})
+  target_link_libraries(_core PRIVATE aeroqp_core)
+  if(SKBUILD)
+    install(TARGETS _core LIBRARY DESTINATION .)
+  endif()
+  if(AEROQP_DEV_INPLACE)
+    set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/python/aeroqp")
+  endif()
+endif()
+
+# ---- C++ tests and benchmarks --------------------------------------------------------------------
+if(AEROQP_BUILD_TESTS)
+  enable_testing()
+  file(GLOB AEROQP_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests/test_*.cpp")
+  foreach(src ${AEROQP_TEST_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE aeroqp_core)
+    target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests")
+    add_test(NAME ${name} COMMAND ${name})
+  endforeach()
+endif()
+
+if(AEROQP_BUILD_BENCH)
+  file(GLOB AEROQP_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench/cpp/bench_*.cpp")
+  foreach(src ${AEROQP_BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE aeroqp_core)
+    target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/bench/cpp")
+  endforeach()
+endif()
+
+# ---- installed CMake package: find_package(aeroqp) -> aeroqp::core -------------------------------
+if(NOT SKBUILD)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS aeroqp_core EXPORT aeroqpTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY cpp/include/aeroqp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT aeroqpTargets NAMESPACE aeroqp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aeroqp)
+  configure_package_config_file(cmake/aeroqpConfig.cmake.in
+    "${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfig.cmake"
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aeroqp)
+  write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfigVersion.cmake"
+    COMPATIBILITY SameMajorVersion)
+  install(FILES "${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfig.cmake"
+    "${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfigVersion.cmake"
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aeroqp)
+endif()

@@ -1,0 +1,52 @@
+# aeroqp: the two commands a user needs are `make demo` and `make test` (see README.md).
+PY       ?= python3
+VENV     ?= .venv
+VPY      := $(VENV)/bin/python
+BUILD    := build/py
+OUT      := out
+JOBS     ?= 2
+BUILD_REQS := scikit-build-core pybind11 cmeel-eigen cmeel-cereal proxsuite ninja
+PIP_INSTALL := $(VPY) -m pip install --no-build-isolation -C build-dir=$(BUILD) -C cmake.define.AEROQP_BUILD_TESTS=ON -C cmake.define.AEROQP_BUILD_BENCH=ON -C build.tool-args=-j$(JOBS)
+
+.PHONY: venv install demo test test-cpp test-py lint bench dev sanitize fuzz soak clean
+
+$(VPY):
+	$(PY) -m venv $(VENV)
+	$(VPY) -m pip install -q --upgrade pip
+
+venv: $(VPY)
+	$(VPY) -m pip install -q $(BUILD_REQS)
+
+# Non-isolated install with a persistent build directory: a one-file change rebuilds in seconds.
+install: venv
+	$(PIP_INSTALL) -q ".[test]"
+
+demo: install
+	mkdir -p $(OUT)
+	$(VPY) -m aeroqp demo --plot $(OUT)/demo.png --json $(OUT)/demo.json
+
+test: install lint test-cpp test-py
+
+lint:
+	$(VENV)/bin/ruff check python tests bench
+
+test-cpp:
+	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+
+# pytest exits 5 when it collected no tests: that is a failure here, never a pass.
+test-py:
+	@$(VENV)/bin/pytest -q; rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing"; exit 1; fi; exit $$rc
+
+bench: install
+	mkdir -p $(OUT)
+	$(VPY) -m aeroqp bench --json $(OUT)/bench.json
+
+# Development build: the module lands in python/aeroqp, use with PYTHONPATH=python.
+dev: venv
+	cmake -S . -B build/dev -G Ninja -DCMAKE_BUILD_TYPE=Release -DAEROQP_DEV_INPLACE=ON \
+	  -DPython_EXECUTABLE=$(abspath $(VPY)) -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV)/bin/ninja)
+	cmake --build build/dev -j$(JOBS)
+
+clean:
+	rm -rf build $(OUT) python/aeroqp/_core*.so

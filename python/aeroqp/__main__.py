@@ -1,0 +1,3 @@
+from aeroqp.cli import main
+
+raise SystemExit(main())

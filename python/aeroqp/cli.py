@@ -1,0 +1,97 @@
+"""The ``aeroqp`` command line: ``aeroqp list``, ``aeroqp scenario NAME``, ``aeroqp demo``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from aeroqp import scenarios
+from aeroqp.errors import AeroqpError
+
+
+def _to_jsonable(obj):
+    import numpy as np
+
+    if isinstance(obj, dict):
+        return {k: _to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_to_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    return obj
+
+
+def _print_summary(name: str, metrics: dict) -> None:
+    width = max((len(k) for k in metrics), default=0)
+    print(f"scenario {name}")
+    for key, value in metrics.items():
+        shown = f"{value:.6g}" if isinstance(value, float) else str(value)
+        print(f"  {key:<{width}}  {shown}")
+
+
+def _run_scenario(name: str, args: argparse.Namespace, extra: list[str]) -> int:
+    spec = scenarios.get(name)
+    options = {}
+    for flag in extra:
+        key = flag.lstrip("-").replace("-", "_")
+        if not flag.startswith("--") or flag[2:] not in spec.options:
+            known = ", ".join(f"--{o}" for o in spec.options) or "(none)"
+            raise SystemExit(f"aeroqp: scenario {name!r} has no option {flag!r}; its options: {known}")
+        options[key] = True
+    result = spec.run(seed=args.seed, duration=args.duration, **options)
+    _print_summary(name, result.metrics)
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(_to_jsonable(result.metrics), indent=2) + "\n")
+    if args.plot:
+        if result.plot is None:
+            raise SystemExit(f"aeroqp: scenario {name!r} has no figure")
+        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
+        result.plot(args.plot)
+        print(f"figure written to {args.plot}")
+    return 0
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", metavar="FILE", help="write the scenario metrics as JSON")
+    p.add_argument("--plot", metavar="FILE", help="write the scenario figure as PNG")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--duration", type=float, default=None, metavar="S", help="simulated time in seconds")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="aeroqp", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("list", help="list the scenarios with one-line descriptions")
+    p = sub.add_parser("scenario", help="run a closed-loop scenario (scenario options follow its name)")
+    p.add_argument("name", help="scenario name (see `aeroqp list`)")
+    _add_run_options(p)
+    p = sub.add_parser("demo", help="run the headline scenario and write its figure")
+    _add_run_options(p)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args, extra = parser.parse_known_args(argv)
+    try:
+        if args.command == "list":
+            for name, spec in scenarios.available().items():
+                print(f"{name:<18} {spec.description}")
+            return 0
+        if args.command == "scenario":
+            return _run_scenario(args.name, args, extra)
+        if args.command == "demo":
+            if scenarios.HEADLINE is None:
+                raise SystemExit("aeroqp: no headline scenario registered")
+            return _run_scenario(scenarios.HEADLINE, args, extra)
+    except AeroqpError as exc:
+        print(f"aeroqp: {exc}", file=sys.stderr)
+        return 2
+    if extra:
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    return 0
