@@ -28,7 +28,7 @@ demo: install
 test: install lint test-cpp test-py
 
 lint:
-	$(VENV)/bin/ruff check python tests bench
+	$(VENV)/bin/ruff check .
 
 test-cpp:
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
