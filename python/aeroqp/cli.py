@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from aeroqp import scenarios
+from aeroqp import batch, scenarios
 from aeroqp.errors import AeroqpError
 
 
@@ -42,11 +42,11 @@ def _run_scenario(name: str, args: argparse.Namespace, extra: list[str]) -> int:
             known = ", ".join(f"--{o}" for o in spec.options) or "(none)"
             raise SystemExit(f"aeroqp: scenario {name!r} has no option {flag!r}; its options: {known}")
         options[key] = True
+    if args.trials is not None:
+        return _run_batch(name, args, options)
     result = spec.run(seed=args.seed, duration=args.duration, **options)
     _print_summary(name, result.metrics)
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(_to_jsonable(result.metrics), indent=2) + "\n")
+    _write_json(args.json, result.metrics)
     if args.plot:
         if result.plot is None:
             raise SystemExit(f"aeroqp: scenario {name!r} has no figure")
@@ -56,11 +56,38 @@ def _run_scenario(name: str, args: argparse.Namespace, extra: list[str]) -> int:
     return 0
 
 
+def _write_json(path: str | None, payload: dict) -> None:
+    if path:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(json.dumps(_to_jsonable(payload), indent=2) + "\n")
+
+
+def _run_batch(name: str, args: argparse.Namespace, options: dict) -> int:
+    if args.plot:
+        raise SystemExit("aeroqp: --plot draws one run; drop it with --trials")
+    per_trial = batch.run_trials(
+        name,
+        args.trials,
+        seed=args.seed,
+        duration=args.duration,
+        options=options,
+        workers=args.workers,
+        dask_address=args.dask,
+    )
+    summary = batch.summarize(per_trial)
+    _print_summary(f"{name} ({args.trials} trials, seeds {args.seed}..{args.seed + args.trials - 1})", summary)
+    _write_json(args.json, {**summary, "per_trial": per_trial})
+    return 0
+
+
 def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", metavar="FILE", help="write the scenario metrics as JSON")
     p.add_argument("--plot", metavar="FILE", help="write the scenario figure as PNG")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="simulated time in seconds")
+    p.add_argument("--trials", type=int, default=None, metavar="N", help="run N randomized trials (seeds SEED..)")
+    p.add_argument("--workers", type=int, default=None, metavar="W", help="local worker processes for --trials")
+    p.add_argument("--dask", default=None, metavar="ADDRESS", help="run --trials on this Dask scheduler")
 
 
 def build_parser() -> argparse.ArgumentParser:
