@@ -8,7 +8,7 @@ JOBS     ?= 2
 BUILD_REQS := scikit-build-core pybind11 cmeel-eigen cmeel-cereal proxsuite ninja
 PIP_INSTALL := $(VPY) -m pip install --no-build-isolation -C build-dir=$(BUILD) -C cmake.define.AEROQP_BUILD_TESTS=ON -C cmake.define.AEROQP_BUILD_BENCH=ON -C build.tool-args=-j$(JOBS)
 
-.PHONY: venv install demo test test-cpp test-py lint bench dev sanitize fuzz soak clean
+.PHONY: venv install demo test test-cpp test-py lint bench dev sanitize sanitize-cpp fuzz soak clean
 
 $(VPY):
 	$(PY) -m venv $(VENV)
@@ -47,6 +47,21 @@ dev: venv
 	cmake -S . -B build/dev -G Ninja -DCMAKE_BUILD_TYPE=Release -DAEROQP_DEV_INPLACE=ON \
 	  -DPython_EXECUTABLE=$(abspath $(VPY)) -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV)/bin/ninja)
 	cmake --build build/dev -j$(JOBS)
+
+# AddressSanitizer + UndefinedBehaviorSanitizer: the C++ tests, then the Python suite on an instrumented module.
+ASAN_DIR := build/asan
+ASAN_RT  = $(shell $(CXX) -print-file-name=libasan.so):$(shell $(CXX) -print-file-name=libubsan.so)
+sanitize-cpp: venv
+	cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAEROQP_SANITIZE=ON \
+	  -DAEROQP_BUILD_BENCH=OFF -DAEROQP_MODULE_DIR=$(abspath $(ASAN_DIR))/python/aeroqp \
+	  -DPython_EXECUTABLE=$(abspath $(VPY)) -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV)/bin/ninja)
+	cmake --build $(ASAN_DIR) -j$(JOBS)
+	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS)
+
+sanitize: sanitize-cpp
+	tar -C python --exclude='_core*.so' --exclude=__pycache__ -cf - aeroqp | tar -C $(ASAN_DIR)/python -xf -
+	LD_PRELOAD=$(ASAN_RT) ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+	  PYTHONPATH=$(ASAN_DIR)/python $(VENV)/bin/pytest -q -p no:cacheprovider tests
 
 clean:
 	rm -rf build $(OUT) python/aeroqp/_core*.so
