@@ -3,10 +3,11 @@
 import numpy as np
 import pinocchio as pin
 import pytest
-from aeroqp.errors import BoundsError, NonFiniteError, ShapeError
-from aeroqp.force import AdmittanceModel, AdmittanceParams, feedforward_wrench
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
+
+from aeroqp.errors import BoundsError, NonFiniteError, ShapeError
+from aeroqp.force import AdmittanceModel, AdmittanceParams, feedforward_wrench
 
 
 def _params(**kw):

@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
+
 from aeroqp.errors import BoundsError, NonFiniteError, ShapeError
 from aeroqp.planning.pipe_path import Pipe, PipePath, rectangle_vertices
-from scipy.spatial.transform import Rotation
 
 
 def _pipe(radius=0.175):
