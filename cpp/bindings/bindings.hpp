@@ -10,4 +10,5 @@ namespace aeroqp::bindings {
 namespace py = pybind11;
 
 void bind_errors(py::module_& m);
+void bind_kinematics(py::module_& m);
 }  // namespace aeroqp::bindings

@@ -7,4 +7,5 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "aeroqp C++ kernel: floating-base kinematics, tasks and strict hierarchical QP solvers.";
   m.attr("__version__") = aeroqp::version();
   aeroqp::bindings::bind_errors(m);
+  aeroqp::bindings::bind_kinematics(m);
 }

@@ -3,6 +3,8 @@
 The C++ kernel lives in :mod:`aeroqp._core`; this package orchestrates it.
 """
 
+from aeroqp import models
 from aeroqp._core import __version__
+from aeroqp.robot import VehicleManipulator
 
-__all__ = ["__version__"]
+__all__ = ["VehicleManipulator", "__version__", "models"]

@@ -1,0 +1,161 @@
+// Python bindings of the kinematics layer (aeroqp/kinematics/*.hpp). The hot path is
+// forward_kinematics(model, data, zeta) followed by frame_jacobian(model, data, frame, J) into a
+// preallocated Fortran-ordered float64 array: no copy, no allocation.
+#include "aeroqp/errors.hpp"
+#include "aeroqp/kinematics/kinematics.hpp"
+#include "bindings.hpp"
+
+namespace aeroqp::bindings {
+
+namespace {
+using namespace aeroqp::kinematics;
+
+std::array<bool, kVehicleDof> actuated_from(const std::vector<bool>& flags) {
+  require_shape("actuated_vehicle", static_cast<long>(flags.size()), 1, kVehicleDof, 1);
+  std::array<bool, kVehicleDof> out{};
+  for (int i = 0; i < kVehicleDof; ++i) out[i] = flags[i];
+  return out;
+}
+
+Eigen::VectorXi to_indices(const std::vector<int>& v) {
+  return Eigen::Map<const Eigen::VectorXi>(v.data(), static_cast<long>(v.size()));
+}
+
+}  // namespace
+
+void bind_kinematics(py::module_& m) {
+  py::enum_<JointType>(m, "JointType")
+      .value("Revolute", JointType::Revolute)
+      .value("Prismatic", JointType::Prismatic)
+      .value("Fixed", JointType::Fixed);
+  py::enum_<DHConvention>(m, "DHConvention")
+      .value("Standard", DHConvention::Standard)
+      .value("Modified", DHConvention::Modified);
+
+  py::class_<JointSpec>(m, "JointSpec", "One arm joint: placement in its parent, axis, limits.")
+      .def(py::init([](std::string name, JointType type, const Eigen::Matrix4d& T_parent_joint,
+                       const Eigen::Vector3d& axis, double lower, double upper, double velocity_limit) {
+             return JointSpec{std::move(name), type, T_parent_joint, axis, lower, upper, velocity_limit};
+           }),
+           py::arg("name"), py::arg("type") = JointType::Revolute,
+           py::arg("T_parent_joint") = Eigen::Matrix4d::Identity(), py::arg("axis") = Eigen::Vector3d::UnitZ(),
+           py::arg("lower") = -std::numeric_limits<double>::infinity(),
+           py::arg("upper") = std::numeric_limits<double>::infinity(),
+           py::arg("velocity_limit") = std::numeric_limits<double>::infinity())
+      .def_readwrite("name", &JointSpec::name)
+      .def_readwrite("type", &JointSpec::type)
+      .def_readwrite("T_parent_joint", &JointSpec::T_parent_joint)
+      .def_readwrite("axis", &JointSpec::axis)
+      .def_readwrite("lower", &JointSpec::lower)
+      .def_readwrite("upper", &JointSpec::upper)
+      .def_readwrite("velocity_limit", &JointSpec::velocity_limit);
+
+  py::class_<FrameSpec>(m, "FrameSpec", "A named frame fixed to a joint's output (joint -1 = vehicle).")
+      .def(py::init([](std::string name, int joint, const Eigen::Matrix4d& T_joint_frame) {
+             return FrameSpec{std::move(name), joint, T_joint_frame};
+           }),
+           py::arg("name"), py::arg("joint") = -1, py::arg("T_joint_frame") = Eigen::Matrix4d::Identity())
+      .def_readwrite("name", &FrameSpec::name)
+      .def_readwrite("joint", &FrameSpec::joint)
+      .def_readwrite("T_joint_frame", &FrameSpec::T_joint_frame);
+
+  py::class_<Model, std::shared_ptr<Model>>(m, "KinematicsModel",
+                                            "Constant vehicle-manipulator model (zeta = [p_V, yaw, pitch, "
+                                            "roll, q]).")
+      .def(py::init([](std::vector<JointSpec> joints, std::vector<FrameSpec> frames,
+                       const std::vector<bool>& actuated_vehicle, std::string vehicle_frame) {
+             return std::make_shared<Model>(std::move(joints), std::move(frames), actuated_from(actuated_vehicle),
+                                            std::move(vehicle_frame));
+           }),
+           py::arg("joints"), py::arg("frames"),
+           py::arg("actuated_vehicle") = std::vector<bool>{true, true, true, true, false, false},
+           py::arg("vehicle_frame") = "vehicle")
+      .def_static(
+          "from_dh",
+          [](const Eigen::MatrixXd& dh, DHConvention convention, std::vector<JointType> joint_types,
+             const Eigen::Matrix4d& T_vehicle_base, const Eigen::Matrix4d& T_flange_ee,
+             const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& velocity_limit,
+             std::vector<std::string> joint_names, std::string ee_frame, std::string vehicle_frame,
+             const std::vector<bool>& actuated_vehicle) {
+            DHOptions o;
+            o.convention = convention;
+            o.joint_types = std::move(joint_types);
+            o.T_vehicle_base = T_vehicle_base;
+            o.T_flange_ee = T_flange_ee;
+            o.lower = lower;
+            o.upper = upper;
+            o.velocity_limit = velocity_limit;
+            o.joint_names = std::move(joint_names);
+            o.ee_frame = std::move(ee_frame);
+            o.vehicle_frame = std::move(vehicle_frame);
+            o.actuated_vehicle = actuated_from(actuated_vehicle);
+            return std::make_shared<Model>(from_dh(dh, o));
+          },
+          py::arg("dh"), py::arg("convention") = DHConvention::Standard,
+          py::arg("joint_types") = std::vector<JointType>{}, py::arg("T_vehicle_base") = Eigen::Matrix4d::Identity(),
+          py::arg("T_flange_ee") = Eigen::Matrix4d::Identity(), py::arg("lower") = Eigen::VectorXd(),
+          py::arg("upper") = Eigen::VectorXd(), py::arg("velocity_limit") = Eigen::VectorXd(),
+          py::arg("joint_names") = std::vector<std::string>{}, py::arg("ee_frame") = "ee",
+          py::arg("vehicle_frame") = "vehicle",
+          py::arg("actuated_vehicle") = std::vector<bool>{true, true, true, true, false, false})
+      .def_property_readonly("n_dof", &Model::n_dof)
+      .def_property_readonly("n_arm", &Model::n_arm)
+      .def_property_readonly("n_actuated", &Model::n_actuated)
+      .def_property_readonly("n_joints", &Model::n_joints)
+      .def_property_readonly("n_frames", &Model::n_frames)
+      .def_property_readonly("actuated_indices", [](const Model& mo) { return to_indices(mo.actuated_indices()); })
+      .def_property_readonly("unactuated_indices",
+                             [](const Model& mo) { return to_indices(mo.unactuated_indices()); })
+      .def_property_readonly("arm_joint_names", &Model::arm_joint_names)
+      .def_property_readonly("frame_names", &Model::frame_names)
+      .def_property_readonly("vehicle_frame", &Model::vehicle_frame)
+      .def_property_readonly("lower", &Model::lower)
+      .def_property_readonly("upper", &Model::upper)
+      .def_property_readonly("velocity_limit", &Model::velocity_limit)
+      .def("joint", &Model::joint, py::arg("i"))
+      .def("frame_id", &Model::frame_id, py::arg("name"))
+      .def("has_frame", &Model::has_frame, py::arg("name"))
+      .def(
+          "frame_joint",
+          [](const Model& mo, int f) {
+            mo.require_frame(f, "frame");
+            return mo.frame_joint(f);
+          },
+          py::arg("frame"), "Joint index the frame is fixed to (-1 = vehicle).")
+      .def(
+          "frame_placement",
+          [](const Model& mo, int f) {
+            mo.require_frame(f, "frame");
+            return mo.frame_placement(f).matrix();
+          },
+          py::arg("frame"), "T_joint_frame (4 x 4): the frame in its joint's output frame.");
+
+  py::class_<Data>(m, "KinematicsData", "Preallocated kinematics workspace of one KinematicsModel.")
+      .def(py::init<const Model&>(), py::arg("model"))
+      .def_readonly("zeta", &Data::zeta)
+      .def_readonly("T_euler", &Data::T_euler)
+      .def_property_readonly("T_world_vehicle", [](const Data& d) { return d.T_world_vehicle.matrix(); })
+      .def(
+          "frame_pose",
+          [](const Data& d, int f) {
+            if (f < 0 || f >= static_cast<int>(d.T_world_frame.size())) {
+              throw UnknownNameError("frame: index " + std::to_string(f) + " out of range");
+            }
+            return d.T_world_frame[f].matrix();
+          },
+          py::arg("frame"), "T_world_frame (4 x 4) of the last forward_kinematics().");
+
+  m.def("forward_kinematics", &update, py::arg("model"), py::arg("data"), py::arg("zeta"),
+        "Forward kinematics of every joint and frame at zeta (n_dof,).");
+  m.def("frame_jacobian", &frame_jacobian, py::arg("model"), py::arg("data"), py::arg("frame"),
+        py::arg("J").noconvert(),
+        "Writes the world-aligned [v; w] Jacobian w.r.t. zeta_dot (seed 000 eq 7) into J (6 x n_dof, "
+        "float64, Fortran order).");
+  m.def("frame_jacobian_body_twist", &frame_jacobian_body_twist, py::arg("model"), py::arg("data"),
+        py::arg("frame"), py::arg("J").noconvert(),
+        "Writes the world-aligned [v; w] Jacobian w.r.t. the body twist [nu; q_dot] (seed 002 eq 4) into J.");
+  m.def("split_columns", &split_columns, py::arg("model"), py::arg("J"), py::arg("J_c").noconvert(),
+        py::arg("J_u").noconvert(), "Writes the actuated (J_c) and non-actuated (J_u) columns of J.");
+}
+
+}  // namespace aeroqp::bindings

@@ -1,0 +1,43 @@
+"""The robots of the papers, loadable by name: ``aeroqp.models.load("girona500")``.
+
+Each model is a module ``aeroqp.models.<name>`` exposing ``build(**overrides) -> VehicleManipulator`` and
+its parameters as module constants, each with its source in a comment.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+from types import ModuleType
+
+from aeroqp.errors import UnknownNameError
+from aeroqp.robot import VehicleManipulator
+
+_MODULES: dict[str, str] = {
+    "girona500": "GIRONA500 I-AUV with the ECA 5E Micro 4-DOF arm (seed 002), NED world, 8 DOF",
+    "arcas": "ARCAS octocopter with a 6-DOF arm (seed 000), z-up world, 10 DOF",
+}
+
+
+def available() -> dict[str, str]:
+    """Registered model names with one-line descriptions."""
+    return dict(_MODULES)
+
+
+def module(name: str) -> ModuleType:
+    """The module of model ``name`` (its parameters are module constants)."""
+    if name not in _MODULES:
+        raise UnknownNameError(f"model: unknown model {name!r}; known: {', '.join(_MODULES)}")
+    return importlib.import_module(f"aeroqp.models.{name}")
+
+
+def load(name: str, **overrides) -> VehicleManipulator:
+    """Builds model ``name``; ``overrides`` go to its ``build`` (unknown ones raise UnknownNameError)."""
+    mod = module(name)
+    accepted = inspect.signature(mod.build).parameters
+    for key in overrides:
+        if key not in accepted:
+            raise UnknownNameError(
+                f"overrides: model {name!r} has no parameter {key!r}; known: {', '.join(accepted)}"
+            )
+    return mod.build(**overrides)
