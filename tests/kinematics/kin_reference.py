@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+
 from aeroqp import _core
 
 N_CONFIGS = 100

@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from aeroqp import VehicleManipulator
 from kin_reference import (
     fd_jacobian,
     pinocchio_from_core,
@@ -14,6 +13,8 @@ from kin_reference import (
     random_zeta,
     zeta_dot_from_body_twist_matrix,
 )
+
+from aeroqp import VehicleManipulator
 
 DH = np.array(
     [

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from aeroqp import VehicleManipulator, models
 from aeroqp.errors import BoundsError, ModelError, NonFiniteError, ShapeError, UnknownNameError
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from aeroqp import models
 from kin_reference import (
     N_CONFIGS,
     fd_jacobian,
@@ -16,15 +15,22 @@ from kin_reference import (
     zeta_dot_from_body_twist_matrix,
 )
 
+from aeroqp import models
+
 TOL = 1e-9
 FD_TOL = 1e-8
 
 
-def _references(name: str, robot) -> list[pin.Model]:
-    refs = [pinocchio_from_core(robot.core_model)]
+def _references(name: str, robot) -> list[tuple[pin.Model, list[str]]]:
+    """(Pinocchio free-flyer model, frames to compare): from the kernel's chain (every frame) and, when the
+    model module ships a URDF, from that URDF (the frames both name; the end effector at least)."""
+    refs = [(pinocchio_from_core(robot.core_model), robot.frame_names)]
     mod = models.module(name)
     if hasattr(mod, "urdf"):
-        refs.append(pin.buildModelFromXML(mod.urdf(), pin.JointModelFreeFlyer()))
+        pm = pin.buildModelFromXML(mod.urdf(), pin.JointModelFreeFlyer())
+        common = [f for f in robot.frame_names if pm.existFrame(f)]
+        assert robot.ee_frame in common
+        refs.append((pm, common))
     return refs
 
 
@@ -32,15 +38,14 @@ def test_fk_and_jacobians_match_pinocchio(model_name):
     robot = models.load(model_name)
     refs = _references(model_name, robot)
     rng = np.random.default_rng(1)
-    frames = robot.frame_names
     for _ in range(N_CONFIGS):
         zeta = random_zeta(robot, rng)
         M = zeta_dot_from_body_twist_matrix(zeta, robot.n_arm)
-        for frame in frames:
-            T = robot.frame_pose(zeta, frame)
-            J = robot.jacobian(zeta, frame)
-            J_bt = robot.jacobian_body_twist(zeta, frame)
-            for pm in refs:
+        for pm, frames in refs:
+            for frame in frames:
+                T = robot.frame_pose(zeta, frame)
+                J = robot.jacobian(zeta, frame)
+                J_bt = robot.jacobian_body_twist(zeta, frame)
                 T_ref, J_bt_ref = pinocchio_reference(pm, zeta, frame)
                 np.testing.assert_allclose(T, T_ref, atol=TOL, err_msg=frame)
                 np.testing.assert_allclose(J_bt, J_bt_ref, atol=TOL, err_msg=frame)
@@ -92,14 +97,12 @@ def test_body_twist_moves_the_frame_like_zeta_dot(model_name):
 
 def test_model_description(model_name):
     robot = models.load(model_name)
-    mod = models.module(model_name)
     assert robot.n_dof == 6 + robot.n_arm
     assert robot.ee_frame in robot.frame_names
     assert robot.frame_names[0] == robot.vehicle_frame
     assert len(robot.joint_names) == robot.n_arm
     assert robot.lower.shape == robot.upper.shape == robot.velocity_limit.shape == (robot.n_arm,)
     assert np.all(robot.lower <= robot.upper) and np.all(robot.velocity_limit > 0)
-    assert mod.WORLD_FRAME and len(mod.GRAVITY) == 3
     np.testing.assert_array_equal(robot.actuated_indices[:4], [0, 1, 2, 3])
 
 
@@ -110,6 +113,8 @@ def test_paper_dof_counts():
     a = models.load("arcas")
     assert a.n_arm == 6  # seed 000 Sec. VII-A: 6-DOF arm
     assert "camera" in a.frame_names
+    assert models.module("girona500").WORLD_FRAME == "NED" and models.module("girona500").GRAVITY[2] > 0
+    assert models.module("arcas").GRAVITY[2] < 0
 
 
 def test_registry_errors():

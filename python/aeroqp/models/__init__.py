@@ -14,8 +14,10 @@ from aeroqp.errors import UnknownNameError
 from aeroqp.robot import VehicleManipulator
 
 _MODULES: dict[str, str] = {
-    "girona500": "GIRONA500 I-AUV with the ECA 5E Micro 4-DOF arm (seed 002), NED world, 8 DOF",
+    "girona500": "GIRONA500 I-AUV with the ECA 5E Micro 4-DOF arm (seed 002), NED world, 8 actuated DOF",
     "arcas": "ARCAS octocopter with a 6-DOF arm (seed 000), z-up world, 10 DOF",
+    "carma": "CARMA compact aerial manipulator, planar 4-DOF arm (seed 003, Table I)",
+    "grasp_octocopter": "octocopter with the lightweight 4-DOF arm of seed 001 (DH Table 1)",
 }
 
 
@@ -35,6 +37,8 @@ def load(name: str, **overrides) -> VehicleManipulator:
     """Builds model ``name``; ``overrides`` go to its ``build`` (unknown ones raise UnknownNameError)."""
     mod = module(name)
     accepted = inspect.signature(mod.build).parameters
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in accepted.values()):
+        return mod.build(**overrides)  # the module validates its own overrides
     for key in overrides:
         if key not in accepted:
             raise UnknownNameError(
