@@ -40,7 +40,7 @@ test-py:
 
 bench: install
 	mkdir -p $(OUT)
-	$(VPY) -m aeroqp bench --json $(OUT)/bench.json
+	$(VPY) bench/run_all.py --build-dir $(BUILD) --json $(OUT)/bench.json
 
 # Development build: the module lands in python/aeroqp, use with PYTHONPATH=python.
 dev: venv
