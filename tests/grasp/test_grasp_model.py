@@ -7,7 +7,7 @@ import pytest
 from aeroqp.errors import ModelError, NonFiniteError, ShapeError, UnknownNameError
 from aeroqp.models import grasp_arm, grasp_octocopter
 
-FRAMES = ("arm_base", "link1", "link2", "link3", "ee")
+FRAMES = ("base", "link1", "link2", "link3", "ee")
 
 
 @pytest.fixture(scope="module")
@@ -33,8 +33,8 @@ def test_urdf_joints_and_limits_match_the_table(pin_arm):
 def test_dh_fk_equals_pinocchio_on_the_urdf(pin_arm):
     model, data = pin_arm
     qs = _random_q(200)
-    T_body_frames = grasp_octocopter.T_BODY_ARM_BASE @ grasp_arm.fk_frames(qs)  # (200, 5, 4, 4)
-    for q, T_expected in zip(qs, T_body_frames, strict=True):
+    T_vehicle_frames = grasp_octocopter.T_VEHICLE_BASE @ grasp_arm.fk_frames(qs)  # (200, 5, 4, 4)
+    for q, T_expected in zip(qs, T_vehicle_frames, strict=True):
         pin.framesForwardKinematics(model, data, q)
         for k, name in enumerate(FRAMES):
             T_pin = data.oMf[model.getFrameId(name)].homogeneous
@@ -45,7 +45,7 @@ def test_body_positions_and_planar_closed_form_match_the_chain():
     qs = _random_q(300, seed=1)
     T_base_frames = grasp_arm.fk_frames(qs)
     np.testing.assert_allclose(
-        grasp_arm.frame_positions_body(qs), (grasp_octocopter.T_BODY_ARM_BASE @ T_base_frames)[..., :3, 3]
+        grasp_arm.frame_positions_vehicle(qs), (grasp_octocopter.T_VEHICLE_BASE @ T_base_frames)[..., :3, 3]
     )
     np.testing.assert_allclose(grasp_arm.planar_points(qs[:, :3]), T_base_frames[..., :2, 3], atol=1e-15)
     np.testing.assert_allclose(T_base_frames[..., 2, 3], 0.0, atol=1e-15)  # eq 5: p_z = 0
@@ -65,7 +65,7 @@ def test_generated_urdf_follows_other_tables():
     for q in _random_q(50, seed=2):
         pin.framesForwardKinematics(model, data, q)
         T_pin = data.oMf[model.getFrameId("ee")].homogeneous
-        expected = grasp_octocopter.T_BODY_ARM_BASE @ grasp_arm.ee_pose(q, dh)
+        expected = grasp_octocopter.T_VEHICLE_BASE @ grasp_arm.ee_pose(q, dh)
         np.testing.assert_allclose(T_pin, expected, atol=1e-12)
 
 
@@ -78,3 +78,39 @@ def test_bad_inputs_raise():
         grasp_octocopter.build(wheelbase=1.0)
     with pytest.raises(ModelError, match="standard"):
         grasp_octocopter.build_from_urdf(convention="modified")
+
+
+def _random_zeta(n, seed):
+    rng = np.random.default_rng(seed)
+    vehicle = np.column_stack(
+        [rng.uniform(-2.0, 2.0, (n, 3)), rng.uniform(-np.pi, np.pi, n), rng.uniform(-0.5, 0.5, (n, 2))]
+    )
+    return np.column_stack([vehicle, _random_q(n, seed)])
+
+
+def test_dh_and_urdf_forms_agree_on_every_shared_frame():
+    dh_form, urdf_form = grasp_octocopter.build(), grasp_octocopter.build_from_urdf()
+    shared = [f for f in dh_form.frame_names if f in urdf_form.frame_names]
+    assert shared == ["vehicle", "base", "link1", "link2", "link3", "ee"]
+    assert dh_form.dof_names == urdf_form.dof_names
+    assert dh_form.n_dof == 10 and dh_form.n_actuated == 8
+    np.testing.assert_array_equal(dh_form.actuated_indices, urdf_form.actuated_indices)
+    for attr in ("lower", "upper", "velocity_limit"):
+        np.testing.assert_allclose(getattr(dh_form, attr), getattr(urdf_form, attr))
+    for zeta in _random_zeta(120, seed=3):
+        np.testing.assert_allclose(dh_form.ee_pose(zeta), urdf_form.ee_pose(zeta), atol=1e-12)
+        for frame in shared:
+            np.testing.assert_allclose(
+                dh_form.frame_pose(zeta, frame), urdf_form.frame_pose(zeta, frame), atol=1e-12
+            )
+            np.testing.assert_allclose(
+                dh_form.jacobian(zeta, frame), urdf_form.jacobian(zeta, frame), atol=1e-12
+            )
+
+
+def test_vehicle_manipulator_arm_part_equals_the_numpy_chain():
+    robot = grasp_octocopter.build()
+    for zeta in _random_zeta(100, seed=4):
+        T_world_vehicle = robot.frame_pose(zeta, "vehicle")
+        T_vehicle_ee = grasp_octocopter.T_VEHICLE_BASE @ grasp_arm.ee_pose(zeta[6:])
+        np.testing.assert_allclose(robot.ee_pose(zeta), T_world_vehicle @ T_vehicle_ee, atol=1e-12)

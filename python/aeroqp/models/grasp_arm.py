@@ -2,8 +2,8 @@
 
 Forward kinematics from the DH table (seed 001 eq 1-3) and the closed-form inverse kinematics with its two
 solutions (seed 001 eq 5-8). Every function accepts a leading batch shape ``...``; angles in rad, lengths in m.
-Frames: ``base`` is DH frame 0 (``arm_base`` of :mod:`aeroqp.models.grasp_octocopter`), ``body`` the vehicle
-body frame, ``ee`` the gripper frame e.
+Frames (those of :mod:`aeroqp.models.grasp_octocopter`): ``base`` is DH frame 0, ``vehicle`` the vehicle body
+frame, ``ee`` the gripper frame e.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from aeroqp.errors import NonFiniteError, ShapeError
-from aeroqp.models.grasp_octocopter import DH_TABLE, JOINT_LOWER, JOINT_UPPER, T_BODY_ARM_BASE
+from aeroqp.models.grasp_octocopter import DH_TABLE, JOINT_LOWER, JOINT_UPPER, T_VEHICLE_BASE
 
 N_JOINTS = 4
 # Link lengths of Table 1 used by the closed forms (eq 8): a1, a2, a3 and d4 (m).
@@ -64,10 +64,10 @@ def ee_pose(q: np.ndarray, dh: np.ndarray = DH_TABLE) -> np.ndarray:
     return fk_frames(q, dh)[..., -1, :, :]
 
 
-def frame_positions_body(q: np.ndarray, T_body_base: np.ndarray = T_BODY_ARM_BASE) -> np.ndarray:
-    """Origins p_i of frames 0, 1, 2, 3, e in the body frame (seed 001 eq 2-3). q: (..., 4). Returns (..., 5, 3)."""
-    T_body_i = np.asarray(T_body_base, dtype=float) @ fk_frames(q)  # eq 2
-    return T_body_i[..., :3, 3]  # eq 3
+def frame_positions_vehicle(q: np.ndarray, T_vehicle_base: np.ndarray = T_VEHICLE_BASE) -> np.ndarray:
+    """Origins p_i of frames 0, 1, 2, 3, e in the vehicle frame (seed 001 eq 2-3). q: (..., 4). Returns (..., 5, 3)."""
+    T_vehicle_i = np.asarray(T_vehicle_base, dtype=float) @ fk_frames(q)  # eq 2
+    return T_vehicle_i[..., :3, 3]  # eq 3
 
 
 def planar_points(q123: np.ndarray) -> np.ndarray:

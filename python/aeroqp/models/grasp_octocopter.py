@@ -4,7 +4,7 @@ Source: seed 001 (aerial grasping with a lightweight manipulator), Section 4, Ta
 The arm is given twice, as its Denavit-Hartenberg table (:data:`DH_TABLE`) and as a URDF generated from the
 same table (:func:`urdf`); both forms must give the same kinematics (tests/grasp/test_grasp_model.py).
 
-Frames: ``body`` is the vehicle body frame (x forward, y left, z up, world z up, gravity -z). ``arm_base``
+Frames: ``vehicle`` is the vehicle body frame (x forward, y left, z up; world z up, gravity -z). ``base``
 is DH frame 0, ``link1`` .. ``link3`` are DH frames 1-3 and ``ee`` is frame e (DH frame 4, the gripper).
 The arm moves in the plane z0 = 0 of its base frame (seed 001 eq 5, p_z = 0).
 """
@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from aeroqp.errors import ModelError, UnknownNameError
+from aeroqp.models._urdf import UrdfJoint, chain_urdf
 
 # seed 001 Table 1, rows [a (m), alpha (rad), d (m), theta_offset (rad)]; the paper lists mm.
 # Convention: standard DH, T_{i-1,i} = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i). Table 1 does not name
@@ -35,10 +36,10 @@ JOINT_NAMES: tuple[str, ...] = ("joint1", "joint2", "joint3", "joint4")
 LINK_NAMES: tuple[str, ...] = ("link1", "link2", "link3", "ee")
 ACTUATED: tuple[str, ...] = ("x", "y", "z", "yaw")  # seed 001 Section 3: 4-DoF octocopter
 
-# Placement of the arm base (DH frame 0) in the body frame. Not given in seed 001; chosen plausible: under the
-# body, 8 cm ahead and 10 cm below its centre, arm plane = body x-z plane with y0 = body z (up), so that
+# Placement of the arm base (DH frame 0) in the vehicle frame. Not given in seed 001; chosen plausible: under
+# the body, 8 cm ahead and 10 cm below its centre, arm plane = body x-z plane with y0 = body z (up), so that
 # the end-effector coordinates of seed 001 Fig. 7 ((0.0, -0.19) -> (0.27, -0.16) m) lie ahead and below.
-T_BODY_ARM_BASE: np.ndarray = np.array(
+T_VEHICLE_BASE: np.ndarray = np.array(
     [
         [1.0, 0.0, 0.0, 0.08],
         [0.0, 0.0, -1.0, 0.0],
@@ -72,62 +73,46 @@ def _rpy(R: np.ndarray) -> tuple[float, float, float]:
     return roll, pitch, yaw
 
 
-def _rot_x(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def _rot_z(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _origin(R: np.ndarray, p: np.ndarray) -> str:
-    r, pi, y = _rpy(R)
-    return f'<origin xyz="{p[0]:.17g} {p[1]:.17g} {p[2]:.17g}" rpy="{r:.17g} {pi:.17g} {y:.17g}"/>'
-
-
 def urdf(
     dh: np.ndarray | None = None,
-    T_body_arm_base: np.ndarray | None = None,
+    T_vehicle_base: np.ndarray | None = None,
     lower: np.ndarray | None = None,
     upper: np.ndarray | None = None,
     velocity_limit: np.ndarray | None = None,
 ) -> str:
-    """The seed 001 arm as a URDF string generated from its standard DH table.
+    """The seed 001 arm as a URDF string generated from its standard DH table (root link ``vehicle``).
 
-    The root link is the vehicle body ``body``; a fixed joint places ``arm_base`` (DH frame 0). Standard DH
-    row i splits into the revolute ``joint{i}`` about z (its origin carries the offset ``Rz(theta_i)``,
-    its motion ``Rz(q_i)``), moving ``link{i}_root``, and a fixed joint carrying ``Tz(d_i) Tx(a_i) Rx(alpha_i)``
-    to ``link{i}``, which coincides with DH frame i. The last DH frame is named ``ee`` instead of ``link4``.
+    A fixed joint places ``base`` (DH frame 0). Standard DH row i splits into the revolute ``joint{i}``
+    about z (its origin carries the offset ``Rz(theta_i)``, its motion ``Rz(q_i)``), moving
+    ``link{i}_root``, and a fixed joint carrying ``Tz(d_i) Tx(a_i) Rx(alpha_i)`` to ``link{i}``, which
+    coincides with DH frame i. The last DH frame is named ``ee``. Frame names match those of :func:`build`.
     """
     dh = DH_TABLE if dh is None else np.asarray(dh, dtype=float)
-    T0 = T_BODY_ARM_BASE if T_body_arm_base is None else np.asarray(T_body_arm_base, dtype=float)
+    T0 = T_VEHICLE_BASE if T_vehicle_base is None else np.asarray(T_vehicle_base, dtype=float)
     lo = JOINT_LOWER if lower is None else np.asarray(lower, dtype=float)
     hi = JOINT_UPPER if upper is None else np.asarray(upper, dtype=float)
     vmax = VELOCITY_LIMIT if velocity_limit is None else np.asarray(velocity_limit, dtype=float)
+    joints = [UrdfJoint("arm_mount", "fixed", "vehicle", "base", xyz=tuple(T0[:3, 3]), rpy=_rpy(T0[:3, :3]))]
+    parent = "base"
     n = dh.shape[0]
-    parts = ['<?xml version="1.0"?>', '<robot name="grasp_octocopter">', '  <link name="body"/>']
-    parts.append('  <link name="arm_base"/>')
-    parts.append('  <joint name="arm_mount" type="fixed"><parent link="body"/><child link="arm_base"/>')
-    parts.append(f"    {_origin(T0[:3, :3], T0[:3, 3])}</joint>")
-    parent = "arm_base"
-    for i in range(n):
-        a, alpha, d, theta0 = dh[i]
+    for i, (a, alpha, d, theta0) in enumerate(dh):
         root, child = f"link{i + 1}_root", ("ee" if i == n - 1 else f"link{i + 1}")
-        parts.append(f'  <link name="{root}"/>')
-        parts.append(f'  <joint name="joint{i + 1}" type="revolute"><parent link="{parent}"/>')
-        parts.append(f'    <child link="{root}"/>{_origin(_rot_z(theta0), np.zeros(3))}<axis xyz="0 0 1"/>')
-        parts.append(
-            f'    <limit lower="{lo[i]:.17g}" upper="{hi[i]:.17g}" velocity="{vmax[i]:.17g}" '
-            f'effort="{EFFORT_LIMIT}"/></joint>'
+        joints.append(
+            UrdfJoint(
+                f"joint{i + 1}",
+                "revolute",
+                parent,
+                root,
+                rpy=(0.0, 0.0, float(theta0)),
+                lower=float(lo[i]),
+                upper=float(hi[i]),
+                velocity=float(vmax[i]),
+                effort=EFFORT_LIMIT,
+            )
         )
-        parts.append(f'  <link name="{child}"/>')
-        parts.append(f'  <joint name="link{i + 1}_dh" type="fixed"><parent link="{root}"/><child link="{child}"/>')
-        parts.append(f"    {_origin(_rot_x(alpha), np.array([a, 0.0, d]))}</joint>")
+        joints.append(UrdfJoint(f"link{i + 1}_dh", "fixed", root, child, xyz=(a, 0.0, d), rpy=(alpha, 0.0, 0.0)))
         parent = child
-    parts.append("</robot>")
-    return "\n".join(parts) + "\n"
+    return chain_urdf("grasp_octocopter", "vehicle", joints)
 
 
 def _parameters() -> dict[str, Any]:
@@ -136,7 +121,7 @@ def _parameters() -> dict[str, Any]:
         "convention": DH_CONVENTION,
         "ee_frame": "ee",
         "actuated": ACTUATED,
-        "T_vehicle_base": T_BODY_ARM_BASE.copy(),
+        "T_vehicle_base": T_VEHICLE_BASE.copy(),
         "lower": JOINT_LOWER.copy(),
         "upper": JOINT_UPPER.copy(),
         "velocity_limit": VELOCITY_LIMIT.copy(),
