@@ -1,0 +1,55 @@
+"""Behaviors of seed 000: compound behaviors, the supervisor automaton and smooth transitions."""
+
+from aeroqp.behaviors.compound import (
+    EEC_MJL,
+    ELEMENTARY_BEHAVIORS,
+    FOV_MJL,
+    IV_FOV_MJL,
+    MJL_EEC,
+    PREDEFINED,
+    CompoundBehavior,
+)
+from aeroqp.behaviors.supervisor import (
+    Atoms,
+    Automaton,
+    CheckReport,
+    RuleMonitor,
+    Rules,
+    StateKind,
+    Supervisor,
+    SupervisorState,
+    Switch,
+    Transition,
+    check_automaton,
+    enumerate_atoms,
+    paper_automaton,
+    rules_from_atoms,
+)
+from aeroqp.behaviors.transitions import ActivationBlend, VelocityScalingFilter, quintic_activation
+
+__all__ = [
+    "ActivationBlend",
+    "Atoms",
+    "Automaton",
+    "CheckReport",
+    "CompoundBehavior",
+    "EEC_MJL",
+    "ELEMENTARY_BEHAVIORS",
+    "FOV_MJL",
+    "IV_FOV_MJL",
+    "MJL_EEC",
+    "PREDEFINED",
+    "RuleMonitor",
+    "Rules",
+    "StateKind",
+    "Supervisor",
+    "SupervisorState",
+    "Switch",
+    "Transition",
+    "VelocityScalingFilter",
+    "check_automaton",
+    "enumerate_atoms",
+    "paper_automaton",
+    "quintic_activation",
+    "rules_from_atoms",
+]

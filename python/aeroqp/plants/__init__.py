@@ -1,0 +1,1 @@
+"""Plant models that close the loop in simulation."""
