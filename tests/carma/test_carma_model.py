@@ -3,6 +3,7 @@
 import numpy as np
 import pinocchio as pin
 import pytest
+
 from aeroqp.errors import BoundsError, NonFiniteError, ShapeError, UnknownNameError
 from aeroqp.models import carma
 

@@ -28,6 +28,7 @@ from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
+
 from aeroqp.errors import BoundsError, ModelError, NonFiniteError, ShapeError, UnknownNameError
 
 if TYPE_CHECKING:
