@@ -73,10 +73,11 @@ class CarmaParameters:
     """Not in seed 003: plausible absolute joint limits, every link stays in the half-plane below the base."""
     theta_max_rad: tuple[float, float, float, float] = (np.pi / 2,) * 4
     """Not in seed 003: see ``theta_min_rad``."""
-    velocity_limit_rad_s: float = 6.0
-    """Not in seed 003: plausible joint speed limit (298:1 micro gearmotor, ~100 rpm at the output)."""
-    effort_limit_nm: float = 0.6
-    """Not in seed 003: plausible stall torque of the Pololu 298:1 Micro Metal Gearmotor HP (~6 kg mm)."""
+    velocity_limit_rad_s: float = 10.5
+    """No-load speed of the Pololu 298:1 Micro Metal Gearmotor HP 6V (~100 rpm, Pololu data, not seed 003),
+    with a 1:1 bevel-gear and belt transmission (plausible, not in seed 003)."""
+    effort_limit_nm: float = 0.49
+    """Stall torque of the same gearmotor (~5 kg cm, Pololu data, not seed 003), 1:1 transmission."""
 
     def __post_init__(self) -> None:
         for f in ("link_length_m", "com_x_m", "link_mass_kg", "link_izz_kgm2", "theta_min_rad",
@@ -98,6 +99,10 @@ class CarmaParameters:
 
 
 DEFAULT = CarmaParameters()
+
+THETA_RETRACTED_RAD = np.array([np.pi / 2, -np.pi / 2, np.pi / 2, -np.pi / 2])
+"""Retracted state (seed 003 Fig. 2a, no numbers in the paper): links folded flat under the base in a zigzag,
+link 1 forward along y_0, link 2 back, link 3 forward, link 4 back; within the 200x130x130 mm envelope."""
 
 
 def parameters(**overrides: object) -> CarmaParameters:
