@@ -184,8 +184,10 @@ def build(actuated: tuple[str, ...] = ("x", "y", "z", "yaw"), **overrides: objec
     return VehicleManipulator.from_urdf_string(urdf(**overrides), ee_frame=EE_FRAME, actuated=actuated)
 
 
-_D = np.eye(N_JOINTS) - np.eye(N_JOINTS, k=-1)
-"""q = D theta: relative URDF joint angles from the absolute link angles of seed 003."""
+Q_FROM_THETA = np.eye(N_JOINTS) - np.eye(N_JOINTS, k=-1)
+"""D in q = D theta: relative URDF joint angles from the absolute link angles of seed 003."""
+THETA_FROM_Q = np.tril(np.ones((N_JOINTS, N_JOINTS)))
+"""D^-1 in theta = D^-1 q (a cumulative sum)."""
 
 
 def _joint_vector(x: object, name: str) -> np.ndarray:
@@ -199,7 +201,7 @@ def _joint_vector(x: object, name: str) -> np.ndarray:
 
 def q_from_theta(theta: object) -> np.ndarray:
     """Relative URDF joint angles q (..., 4) [rad] from absolute link angles theta (..., 4); also rates."""
-    return _joint_vector(theta, "theta") @ _D.T
+    return _joint_vector(theta, "theta") @ Q_FROM_THETA.T
 
 
 def theta_from_q(q: object) -> np.ndarray:

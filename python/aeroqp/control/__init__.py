@@ -1,0 +1,1 @@
+"""Low-level control building blocks: joint PIDs, signal filters and derivative estimators."""
