@@ -67,3 +67,17 @@ def test_overrides_and_bad_parameters():
         carma.q_from_theta(np.zeros(3))
     with pytest.raises(NonFiniteError, match="q"):
         carma.theta_from_q([0.0, np.nan, 0.0, 0.0])
+
+
+def test_build_gives_a_vehicle_manipulator_matching_the_planar_kinematics():
+    from aeroqp.models import carma_kinematics
+
+    robot = carma.build()
+    rng = np.random.default_rng(8)
+    for _ in range(20):
+        theta = rng.uniform(-np.pi / 2, np.pi / 2, 4)
+        zeta = np.r_[np.zeros(6), carma.q_from_theta(theta)]
+        p_world_ee = robot.ee_pose(zeta)[:3, 3]
+        p_base_ee = np.r_[carma_kinematics.forward(theta), 0.0]
+        expected = np.array([0.0, 0.0, -carma.DEFAULT.mount_offset_m]) + carma.R_VEHICLE_BASE @ p_base_ee
+        np.testing.assert_allclose(p_world_ee, expected, atol=1e-12)
