@@ -3,6 +3,7 @@
 // preallocated Fortran-ordered float64 array: no copy, no allocation.
 #include "aeroqp/errors.hpp"
 #include "aeroqp/kinematics/kinematics.hpp"
+#include "arrays.hpp"
 #include "bindings.hpp"
 
 namespace aeroqp::bindings {
@@ -145,17 +146,38 @@ void bind_kinematics(py::module_& m) {
           },
           py::arg("frame"), "T_world_frame (4 x 4) of the last forward_kinematics().");
 
-  m.def("forward_kinematics", &update, py::arg("model"), py::arg("data"), py::arg("zeta"),
-        "Forward kinematics of every joint and frame at zeta (n_dof,).");
-  m.def("frame_jacobian", &frame_jacobian, py::arg("model"), py::arg("data"), py::arg("frame"),
-        py::arg("J").noconvert(),
-        "Writes the world-aligned [v; w] Jacobian w.r.t. zeta_dot (seed 000 eq 7) into J (6 x n_dof, "
-        "float64, Fortran order).");
-  m.def("frame_jacobian_body_twist", &frame_jacobian_body_twist, py::arg("model"), py::arg("data"),
-        py::arg("frame"), py::arg("J").noconvert(),
-        "Writes the world-aligned [v; w] Jacobian w.r.t. the body twist [nu; q_dot] (seed 002 eq 4) into J.");
-  m.def("split_columns", &split_columns, py::arg("model"), py::arg("J"), py::arg("J_c").noconvert(),
-        py::arg("J_u").noconvert(), "Writes the actuated (J_c) and non-actuated (J_u) columns of J.");
+  m.def(
+      "forward_kinematics",
+      [](const Model& model, Data& data, const py::handle& zeta) {
+        py::object keep;
+        update(model, data, input_vector(zeta, keep, "zeta"));
+      },
+      py::arg("model"), py::arg("data"), py::arg("zeta"),
+      "Forward kinematics of every joint and frame at zeta (n_dof,).");
+  m.def(
+      "frame_jacobian",
+      [](const Model& model, const Data& data, int frame, const py::handle& J) {
+        frame_jacobian(model, data, frame, output_matrix(J, "J"));
+      },
+      py::arg("model"), py::arg("data"), py::arg("frame"), py::arg("J"),
+      "Writes the world-aligned [v; w] Jacobian w.r.t. zeta_dot (seed 000 eq 7) into J (6 x n_dof, "
+      "float64, Fortran order).");
+  m.def(
+      "frame_jacobian_body_twist",
+      [](const Model& model, const Data& data, int frame, const py::handle& J) {
+        frame_jacobian_body_twist(model, data, frame, output_matrix(J, "J"));
+      },
+      py::arg("model"), py::arg("data"), py::arg("frame"), py::arg("J"),
+      "Writes the world-aligned [v; w] Jacobian w.r.t. the body twist [nu; q_dot] (seed 002 eq 4) into J.");
+  m.def(
+      "split_columns",
+      [](const Model& model, const py::handle& J, const py::handle& J_c, const py::handle& J_u) {
+        py::object keep;
+        split_columns(model, input_matrix(J, keep, "J"), output_matrix(J_c, "J_c"), output_matrix(J_u, "J_u"));
+      },
+      py::arg("model"), py::arg("J"), py::arg("J_c"), py::arg("J_u"),
+      "Writes the actuated (J_c) and non-actuated (J_u) columns of J (rows x n_dof) into Fortran-ordered "
+      "arrays.");
 }
 
 }  // namespace aeroqp::bindings

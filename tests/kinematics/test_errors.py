@@ -69,8 +69,16 @@ def test_core_checks_sizes_and_frames(robot):
         _core.frame_jacobian(m, d, 0, np.zeros((6, 9), order="F"))
     with pytest.raises(UnknownNameError, match="frame"):
         _core.frame_jacobian(m, d, 99, np.zeros((6, 10), order="F"))
-    with pytest.raises(TypeError):  # C-ordered output cannot be written without a copy
+    with pytest.raises(ShapeError, match="J: expected a float64 Fortran-ordered"):  # no silent copy
         _core.frame_jacobian(m, d, 0, np.zeros((6, 10)))
+    with pytest.raises(ShapeError, match="J: expected a writable"):
+        _core.frame_jacobian(m, d, 0, np.zeros(60, order="F"))
+    with pytest.raises(ShapeError, match="zeta: expected a float64"):
+        _core.forward_kinematics(m, d, "abc")
+    with pytest.raises(ShapeError, match="zeta: expected a 1-D"):
+        _core.forward_kinematics(m, d, np.zeros((10, 1)))
+    _core.forward_kinematics(m, d, list(range(10)))  # converted once, like any input array
+    np.testing.assert_array_equal(d.zeta, np.arange(10.0))
     other = models.load("arcas")
     with pytest.raises(ShapeError, match="data"):
         _core.forward_kinematics(m, other.core_data, np.zeros(10))
