@@ -8,7 +8,7 @@ JOBS     ?= 2
 BUILD_REQS := scikit-build-core pybind11 cmeel-eigen cmeel-cereal proxsuite ninja
 PIP_INSTALL := $(VPY) -m pip install --no-build-isolation -C build-dir=$(BUILD) -C cmake.define.AEROQP_BUILD_TESTS=ON -C cmake.define.AEROQP_BUILD_BENCH=ON -C build.tool-args=-j$(JOBS)
 
-.PHONY: venv install demo test test-cpp test-py lint bench dev sanitize sanitize-cpp fuzz soak clean
+.PHONY: venv install demo test test-cpp test-py lint bench bench-peers dev sanitize sanitize-cpp fuzz soak clean
 
 $(VPY):
 	$(PY) -m venv $(VENV)
@@ -41,6 +41,19 @@ test-py:
 bench: install
 	mkdir -p $(OUT)
 	$(VPY) bench/run_all.py --build-dir $(BUILD) --json $(OUT)/bench.json
+
+# Side-by-side benchmark against Pink, mink, PlaCo, DAQP-hierarchical and EmbodiK, in its own venv (the
+# peers force pin 3.8, see bench/peers/README.md); aeroqp is built into it non-isolated under build/peers.
+PEERS_VENV := .venv-peers
+PEERS_VPY  := $(PEERS_VENV)/bin/python
+$(PEERS_VPY):
+	$(PY) -m venv $(PEERS_VENV)
+	$(PEERS_VPY) -m pip install -q --upgrade pip
+
+bench-peers: $(PEERS_VPY)
+	$(PEERS_VPY) -m pip install -q $(BUILD_REQS)
+	$(PEERS_VPY) -m pip install -q --no-build-isolation -C build-dir=build/peers -C build.tool-args=-j$(JOBS) ".[peers]"
+	cd bench && ../$(PEERS_VPY) -m peers --repeats 3 --json peers/results.json
 
 # Development build: the module lands in python/aeroqp, use with PYTHONPATH=python.
 dev: venv
