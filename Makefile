@@ -8,7 +8,7 @@ JOBS     ?= 2
 BUILD_REQS := scikit-build-core pybind11 cmeel-eigen cmeel-cereal proxsuite ninja
 PIP_INSTALL := $(VPY) -m pip install --no-build-isolation -C build-dir=$(BUILD) -C cmake.define.AEROQP_BUILD_TESTS=ON -C cmake.define.AEROQP_BUILD_BENCH=ON -C build.tool-args=-j$(JOBS)
 
-.PHONY: venv install demo test test-cpp test-py lint bench bench-peers dev sanitize sanitize-cpp fuzz soak clean
+.PHONY: venv install demo test test-cpp test-py lint bench bench-peers dev sanitize sanitize-cpp check fuzz soak clean
 
 $(VPY):
 	$(PY) -m venv $(VENV)
@@ -75,6 +75,12 @@ sanitize: sanitize-cpp
 	tar -C python --exclude='_core*.so' --exclude=__pycache__ -cf - aeroqp | tar -C $(ASAN_DIR)/python -xf -
 	LD_PRELOAD=$(ASAN_RT) ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  PYTHONPATH=$(ASAN_DIR)/python $(VENV)/bin/pytest -q -p no:cacheprovider tests
+
+# Pre-merge check for development trees: dev build, ruff, C++ tests, the pytest suite on python/.
+check: dev
+	$(VENV)/bin/ruff check .
+	ctest --test-dir build/dev --output-on-failure -j$(JOBS)
+	PYTHONPATH=python $(VENV)/bin/pytest -q
 
 clean:
 	rm -rf build $(OUT) python/aeroqp/_core*.so
