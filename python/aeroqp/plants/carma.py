@@ -155,7 +155,8 @@ class CarmaPlant:
     def step(self, u: object, log: np.ndarray | None = None) -> None:
         """Advance one controller period under normalised motor voltages u (4,), clipped to [-1, 1].
 
-        ``log``: optional (substeps, 3, 4) array filled with [theta, theta_dot, theta_ddot] after every substep.
+        ``log``: optional (substeps, 3, 4) array; row i receives [theta, theta_dot, theta_ddot] at the start of
+        substep i (time i * dt into the period), theta_ddot being the acceleration applied over that substep.
         """
         u_k = np.clip(channel_array(u, "u", carma.N_JOINTS), -1.0, 1.0)
         if log is not None and log.shape != (self.substeps, 3, carma.N_JOINTS):
@@ -171,10 +172,31 @@ class CarmaPlant:
             v_next = v_free + dt * (g_inv @ friction)
             v_next[np.abs(v_next) < _REST_RAD_S] = 0.0
             self.theta_ddot = (v_next - self.theta_dot) / dt
-            self.theta_dot = v_next
-            self.theta = self.theta + dt * v_next
             if log is not None:
                 log[i, 0], log[i, 1], log[i, 2] = self.theta, self.theta_dot, self.theta_ddot
+            self.theta_dot = v_next
+            self.theta = self.theta + dt * v_next
+
+    def base_wrench(self, theta: object, theta_dot: object, theta_ddot: object) -> np.ndarray:
+        """True wrench [F_x, F_y, M_z] (..., 3) of the arm on the base, from Pinocchio's RNEA.
+
+        The reference the estimate of dynamics.planar_rnea is compared with: data.f[1], the spatial force the
+        base applies on the subtree of joint 1, turned into the base frame (a rotation by theta_1 about z_0),
+        with its sign flipped. Inputs (..., 4): absolute angles, rates and accelerations.
+        """
+        th = np.asarray(theta, dtype=float)
+        arrays = np.broadcast_arrays(th, np.asarray(theta_dot, dtype=float), np.asarray(theta_ddot, dtype=float))
+        if th.shape[-1:] != (carma.N_JOINTS,):
+            raise ShapeError(f"theta: expected shape (..., {carma.N_JOINTS}), got {th.shape}")
+        flat = [a.reshape(-1, carma.N_JOINTS) @ carma.Q_FROM_THETA.T for a in arrays]
+        out = np.empty((flat[0].shape[0], 3))
+        for k in range(out.shape[0]):
+            pin.rnea(self.model, self.data, flat[0][k], flat[1][k], flat[2][k])
+            f_joint1 = self.data.f[1]
+            c, s = np.cos(flat[0][k, 0]), np.sin(flat[0][k, 0])
+            fx, fy = f_joint1.linear[0], f_joint1.linear[1]
+            out[k] = (-(c * fx - s * fy), -(s * fx + c * fy), -f_joint1.angular[2])
+        return out.reshape(arrays[0].shape[:-1] + (3,))
 
     def read_potentiometers(self) -> np.ndarray:
         """Measured absolute joint angles (4,) [rad]: true angle + noise, quantised to the ADC step."""

@@ -40,8 +40,8 @@ class ScenarioSpec:
 
 
 _REGISTRY: dict[str, ScenarioSpec] = {}
-_MODULES: tuple[str, ...] = ()
-HEADLINE: str | None = None
+_MODULES: tuple[str, ...] = ("carma_track", "carma_workspace")
+HEADLINE: str | None = "carma-workspace"
 
 
 def register(name: str, description: str, options: dict[str, str] | None = None):
