@@ -12,7 +12,7 @@ import platform
 import sys
 from pathlib import Path
 
-PIECES: tuple[str, ...] = ("kinematics",)
+PIECES: tuple[str, ...] = ("kinematics", "carma")
 
 
 def main(argv: list[str] | None = None) -> int:
