@@ -13,6 +13,7 @@ centre-of-mass shift by moving its battery tray (seed 000 section VI-A and its [
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,13 +30,21 @@ class MultirotorParams:
 
     mass_kg: 8.2 kg, the ARCAS octocopter with batteries and arm (seed 000 section VI-A). The paper gives
     no controller numbers (its autopilot is described in its [24]); the gains below are plausible choices:
-    an attitude loop of about 0.1 s and a critically damped position loop of about 2.5 rad/s.
+    an attitude loop of about 0.1 s and a critically damped position loop of 2 rad/s.
+
+    vel_feedforward: the share of the reference velocity fed straight to the velocity loop. With the arm
+    hanging below the centre of mass, a forward acceleration first pitches the vehicle, which swings the end
+    effector backward; with the whole reference velocity fed forward, the eq 12 compensation of that measured
+    tilt rate then commands more forward velocity and closes a positive loop through the vehicle's own
+    tilting (measured in arcas-fov: a 0.2 m end-effector oscillation near 1.5 Hz). Half of it keeps the
+    compensation stable while the position loop still follows ramps without a steady lag.
     """
 
     mass_kg: float = 8.2
-    pos_kp: float = 6.0  # [1/s^2]
-    pos_kd: float = 5.0  # [1/s]
+    pos_kp: float = 4.0  # [1/s^2]
+    pos_kd: float = 4.0  # [1/s]
     pos_ki: float = 1.0  # [1/s^3], removes the steady push of the mean wind
+    vel_feedforward: float = 0.5  # share of the reference velocity fed forward, see above
     yaw_kp: float = 16.0  # [1/s^2]
     yaw_kd: float = 8.0  # [1/s]
     att_omega: float = 15.0  # attitude loop natural frequency [rad/s]
@@ -59,35 +68,41 @@ class WindGust:
         self.rng = rng
         self.gust = self.sigma * rng.standard_normal(3)
 
-    def step(self, dt_s: float) -> np.ndarray:
-        """Advance the gust by ``dt_s`` [s] (exact discretisation); returns the wind velocity (3,) [m/s]."""
-        a = np.exp(-dt_s / self.tau)
-        self.gust = a * self.gust + self.sigma * np.sqrt(1.0 - a * a) * self.rng.standard_normal(3)
-        return self.mean + self.gust
+    def sample(self, dt_s: float, n: int) -> np.ndarray:
+        """Advance the gust by ``n`` steps of ``dt_s`` [s] (exact discretisation); wind velocities (n, 3) [m/s]."""
+        a = math.exp(-dt_s / self.tau)
+        noise = self.sigma * math.sqrt(1.0 - a * a) * self.rng.standard_normal((n, 3))
+        out = np.empty((n, 3))
+        gust = self.gust
+        for k in range(n):
+            gust = a * gust + noise[k]
+            out[k] = gust
+        self.gust = gust
+        return self.mean + out
 
 
-def attitude_from_thrust(f_world: np.ndarray, yaw: float) -> tuple[float, float]:
+def attitude_from_thrust(f_world: tuple[float, float, float], yaw: float) -> tuple[float, float]:
     """Pitch and roll [rad] (ZYX) that point the body z axis along ``f_world`` at heading ``yaw``.
 
     With R = Rz(yaw) Ry(pitch) Rx(roll): Rz(yaw)^T R e3 = [cos(roll) sin(pitch), -sin(roll),
     cos(roll) cos(pitch)], which is solved for roll and pitch.
     """
-    c, s = np.cos(yaw), np.sin(yaw)
+    c, s = math.cos(yaw), math.sin(yaw)
     fx = c * f_world[0] + s * f_world[1]
     fy = -s * f_world[0] + c * f_world[1]
     fz = f_world[2]
-    norm = np.sqrt(fx * fx + fy * fy + fz * fz)
-    roll = float(np.arcsin(np.clip(-fy / norm, -1.0, 1.0)))
-    pitch = float(np.arctan2(fx, fz))
+    norm = math.sqrt(fx * fx + fy * fy + fz * fz)
+    roll = math.asin(min(max(-fy / norm, -1.0), 1.0))
+    pitch = math.atan2(fx, fz)
     return pitch, roll
 
 
-def body_z_axis(yaw: float, pitch: float, roll: float) -> np.ndarray:
+def body_z_axis(yaw: float, pitch: float, roll: float) -> tuple[float, float, float]:
     """Third column of R = Rz(yaw) Ry(pitch) Rx(roll): the thrust direction in the world frame."""
-    cy, sy = np.cos(yaw), np.sin(yaw)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    cr, sr = np.cos(roll), np.sin(roll)
-    return np.array([cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr])
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cr, sr = math.cos(roll), math.sin(roll)
+    return (cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr)
 
 
 class MultirotorPlant:
@@ -159,45 +174,80 @@ class MultirotorPlant:
         self.q_dot_cmd = cmd[4:].copy()
 
     def advance(self, duration_s: float) -> None:
-        """Integrate the closed inner loop for ``duration_s`` [s] (a whole number of steps, at least one)."""
-        duration_s = as_scalar("duration_s", duration_s, low=0.0, strict_low=True)
-        for _ in range(max(1, int(round(duration_s / self.dt_s)))):
-            self._step()
+        """Integrate the closed inner loop for ``duration_s`` [s] (a whole number of steps, at least one).
 
-    def _step(self) -> None:
+        The vehicle is integrated with semi-implicit Euler at ``dt_s``; the arm joints' first-order velocity
+        lag has an exact solution over the whole interval, clamped at the mechanical limits.
+        """
+        duration_s = as_scalar("duration_s", duration_s, low=0.0, strict_low=True)
+        n = max(1, int(round(duration_s / self.dt_s)))
+        winds = self.wind.sample(self.dt_s, n) if self.wind is not None else np.zeros((n, 3))
+        self._advance_vehicle(winds)
+        self._advance_arm(n * self.dt_s)
+        self.wind_mps = winds[-1].copy()
+        self.t += n * self.dt_s
+
+    def _advance_vehicle(self, winds: np.ndarray) -> None:
         P, dt = self.params, self.dt_s
-        self.p_ref += dt * self.v_ref
-        self.yaw_ref += dt * self.yaw_rate_ref
-        e_p = self.p_ref - self.p
-        self.pos_int += dt * e_p
-        a_cmd = P.pos_kp * e_p + P.pos_kd * (self.v_ref - self.v) + P.pos_ki * self.pos_int
-        f_cmd = P.mass_kg * (a_cmd + np.array([0.0, 0.0, GRAVITY_MPS2]))
-        f_cmd[2] = max(f_cmd[2], 0.2 * P.mass_kg * GRAVITY_MPS2)
-        horizontal = np.hypot(f_cmd[0], f_cmd[1])
-        horizontal_max = f_cmd[2] * np.tan(P.tilt_max_rad)
-        if horizontal > horizontal_max:
-            f_cmd[:2] *= horizontal_max / horizontal
-        pitch_d, roll_d = attitude_from_thrust(f_cmd, self.yaw)
+        m, g, c = P.mass_kg, GRAVITY_MPS2, P.drag_ns_per_m
+        kp, kd, ki, ff = P.pos_kp, P.pos_kd, P.pos_ki, P.vel_feedforward
         w2, zw2 = P.att_omega**2, 2.0 * P.att_zeta * P.att_omega
-        self.pitch_rate += dt * (w2 * (pitch_d - self.pitch) - zw2 * self.pitch_rate)
-        self.roll_rate += dt * (w2 * (roll_d - self.roll) - zw2 * self.roll_rate)
-        e_yaw = float(np.angle(np.exp(1j * (self.yaw_ref - self.yaw))))
-        self.yaw_rate += dt * (P.yaw_kp * e_yaw + P.yaw_kd * (self.yaw_rate_ref - self.yaw_rate))
-        self.pitch += dt * self.pitch_rate
-        self.roll += dt * self.roll_rate
-        self.yaw += dt * self.yaw_rate
-        z_body = body_z_axis(self.yaw, self.pitch, self.roll)
-        thrust = float(f_cmd @ z_body)
-        if self.wind is not None:
-            self.wind_mps = self.wind.step(dt)
-        force = thrust * z_body + P.drag_ns_per_m * (self.wind_mps - self.v)
-        force[2] -= P.mass_kg * GRAVITY_MPS2
-        self.v += dt * force / P.mass_kg
-        self.p += dt * self.v
-        q_dot_target = np.clip(self.q_dot_cmd, -self.q_dot_max, self.q_dot_max)
-        self.q_dot += (dt / P.joint_tau_s) * (q_dot_target - self.q_dot)
-        q_next = self.q + dt * self.q_dot
+        tan_tilt = math.tan(P.tilt_max_rad)
+        px, py, pz = self.p
+        vx, vy, vz = self.v
+        rx, ry, rz = self.p_ref
+        ix, iy, iz = self.pos_int
+        vrx, vry, vrz = self.v_ref
+        yaw, pitch, roll = self.yaw, self.pitch, self.roll
+        yaw_rate, pitch_rate, roll_rate = self.yaw_rate, self.pitch_rate, self.roll_rate
+        yaw_ref, yaw_rate_ref = self.yaw_ref, self.yaw_rate_ref
+        for wx, wy, wz in winds.tolist():
+            rx += dt * vrx
+            ry += dt * vry
+            rz += dt * vrz
+            yaw_ref += dt * yaw_rate_ref
+            ex, ey, ez = rx - px, ry - py, rz - pz
+            ix += dt * ex
+            iy += dt * ey
+            iz += dt * ez
+            # position loop -> commanded force; its direction sets the attitude (under-actuation)
+            fx = m * (kp * ex + kd * (ff * vrx - vx) + ki * ix)
+            fy = m * (kp * ey + kd * (ff * vry - vy) + ki * iy)
+            fz = max(m * (kp * ez + kd * (ff * vrz - vz) + ki * iz + g), 0.2 * m * g)
+            horizontal = math.hypot(fx, fy)
+            if horizontal > fz * tan_tilt:
+                scale = fz * tan_tilt / horizontal
+                fx, fy = fx * scale, fy * scale
+            pitch_d, roll_d = attitude_from_thrust((fx, fy, fz), yaw)
+            pitch_rate += dt * (w2 * (pitch_d - pitch) - zw2 * pitch_rate)
+            roll_rate += dt * (w2 * (roll_d - roll) - zw2 * roll_rate)
+            e_yaw = math.remainder(yaw_ref - yaw, 2.0 * math.pi)
+            yaw_rate += dt * (P.yaw_kp * e_yaw + P.yaw_kd * (yaw_rate_ref - yaw_rate))
+            pitch += dt * pitch_rate
+            roll += dt * roll_rate
+            yaw += dt * yaw_rate
+            zx, zy, zz = body_z_axis(yaw, pitch, roll)
+            thrust = fx * zx + fy * zy + fz * zz
+            vx += dt * (thrust * zx + c * (wx - vx)) / m
+            vy += dt * (thrust * zy + c * (wy - vy)) / m
+            vz += dt * ((thrust * zz + c * (wz - vz)) / m - g)
+            px += dt * vx
+            py += dt * vy
+            pz += dt * vz
+        self.p = np.array([px, py, pz])
+        self.v = np.array([vx, vy, vz])
+        self.p_ref = np.array([rx, ry, rz])
+        self.pos_int = np.array([ix, iy, iz])
+        self.yaw, self.pitch, self.roll = yaw, pitch, roll
+        self.yaw_rate, self.pitch_rate, self.roll_rate = yaw_rate, pitch_rate, roll_rate
+        self.yaw_ref = yaw_ref
+
+    def _advance_arm(self, duration_s: float) -> None:
+        tau = self.params.joint_tau_s
+        target = np.clip(self.q_dot_cmd, -self.q_dot_max, self.q_dot_max)
+        decay = math.exp(-duration_s / tau)
+        q_next = self.q + target * duration_s + (self.q_dot - target) * tau * (1.0 - decay)
+        self.q_dot = target + (self.q_dot - target) * decay
         at_limit = (q_next <= self.q_lower) | (q_next >= self.q_upper)
         self.q = np.clip(q_next, self.q_lower, self.q_upper)
         self.q_dot[at_limit] = 0.0
-        self.t += dt
