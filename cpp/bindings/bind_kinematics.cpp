@@ -178,6 +178,14 @@ void bind_kinematics(py::module_& m) {
       py::arg("model"), py::arg("J"), py::arg("J_c"), py::arg("J_u"),
       "Writes the actuated (J_c) and non-actuated (J_u) columns of J (rows x n_dof) into Fortran-ordered "
       "arrays.");
+  m.def(
+      "jacobian_derivative",
+      [](const Eigen::MatrixXd& J, int k) {
+        Eigen::MatrixXd dJ(J.rows(), J.cols());
+        jacobian_derivative(J, k, dJ);
+        return dJ;
+      },
+      py::arg("J"), py::arg("k"), "dJ/dzeta_k (6 x n_dof) of a frame Jacobian w.r.t. zeta_dot.");
 }
 
 }  // namespace aeroqp::bindings

@@ -8,4 +8,5 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = aeroqp::version();
   aeroqp::bindings::bind_errors(m);
   aeroqp::bindings::bind_kinematics(m);
+  aeroqp::bindings::bind_tasks(m);
 }

@@ -3,8 +3,8 @@
 The C++ kernel lives in :mod:`aeroqp._core`; this package orchestrates it.
 """
 
-from aeroqp import models
+from aeroqp import models, tasks
 from aeroqp._core import __version__
 from aeroqp.robot import VehicleManipulator
 
-__all__ = ["VehicleManipulator", "__version__", "models"]
+__all__ = ["VehicleManipulator", "__version__", "models", "tasks"]

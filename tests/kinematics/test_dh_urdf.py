@@ -92,9 +92,7 @@ def test_dh_model(convention, types):
         links = _dh_chain(DH, types, zeta[6:], convention)
         np.testing.assert_allclose(robot.frame_pose(zeta, "base"), T_world_base, atol=1e-12)
         for i, T_base_link in enumerate(links):
-            np.testing.assert_allclose(
-                robot.frame_pose(zeta, f"link{i + 1}"), T_world_base @ T_base_link, atol=1e-12
-            )
+            np.testing.assert_allclose(robot.frame_pose(zeta, f"link{i + 1}"), T_world_base @ T_base_link, atol=1e-12)
         np.testing.assert_allclose(robot.ee_pose(zeta), T_world_base @ links[-1] @ T_FLANGE_EE, atol=1e-12)
         _, J_bt_ref = pinocchio_reference(pm, zeta, "ee")
         np.testing.assert_allclose(robot.jacobian_body_twist(zeta), J_bt_ref, atol=1e-10)
@@ -120,9 +118,7 @@ def test_dh_names_limits_and_extra_frames():
     zeta = np.linspace(0.1, 0.8, 8)
     T_tool = robot.ee_pose(zeta)
     np.testing.assert_allclose(robot.frame_pose(zeta, "camera"), T_tool @ _t(0, 0, 0.1), atol=1e-12)
-    np.testing.assert_allclose(
-        robot.frame_pose(zeta, "marker"), T_tool @ _t(0, 0, 0.1) @ _rz(0.5), atol=1e-12
-    )
+    np.testing.assert_allclose(robot.frame_pose(zeta, "marker"), T_tool @ _t(0, 0, 0.1) @ _rz(0.5), atol=1e-12)
     np.testing.assert_allclose(robot.jacobian(zeta, "marker"), fd_jacobian(robot, zeta, "marker"), atol=1e-8)
 
 

@@ -1,5 +1,5 @@
-"""python/aeroqp/_core.pyi declares only names the compiled module has, and the kinematics bindings are all
-declared."""
+"""python/aeroqp/_core.pyi declares only names the compiled module has, and the kinematics and task bindings
+are all declared."""
 
 from __future__ import annotations
 
@@ -11,7 +11,12 @@ from aeroqp import _core
 STUB = Path(_core.__file__).with_name("_core.pyi")
 KINEMATICS = {
     "JointType", "DHConvention", "JointSpec", "FrameSpec", "KinematicsModel", "KinematicsData",
-    "forward_kinematics", "frame_jacobian", "frame_jacobian_body_twist", "split_columns",
+    "forward_kinematics", "frame_jacobian", "frame_jacobian_body_twist", "split_columns", "jacobian_derivative",
+}  # fmt: skip
+TASKS = {
+    "TaskKind", "Task", "EndEffectorConfiguration", "SelectionTask", "VehiclePosition", "VehicleYaw",
+    "JointLocks", "ArmPosture", "JointLimits", "MechanicalJointLimits", "InterVehicleDistance", "FieldOfView",
+    "ObstacleSphere", "Manipulability",
 }  # fmt: skip
 
 
@@ -22,7 +27,7 @@ def _declared() -> dict[str, ast.AST]:
 
 def test_stub_names_exist_in_module():
     declared = _declared()
-    assert KINEMATICS <= set(declared)
+    assert KINEMATICS | TASKS <= set(declared)
     for name, node in declared.items():
         assert hasattr(_core, name), name
         if isinstance(node, ast.ClassDef):

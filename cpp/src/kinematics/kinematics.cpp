@@ -1,5 +1,7 @@
 #include "aeroqp/kinematics/kinematics.hpp"
 
+#include <string>
+
 #include "aeroqp/errors.hpp"
 
 namespace aeroqp::kinematics {
@@ -105,6 +107,25 @@ void frame_jacobian_body_twist(const Model& model, const Data& data, int frame,
   J.block<3, 3>(3, 3) = R;
   for (int c = 0; c < 3; ++c) J.block<3, 1>(0, 3 + c) = R.col(c).cross(r);
   arm_columns(model, data, frame, J);
+}
+
+void jacobian_derivative(const Eigen::Ref<const Eigen::MatrixXd>& J, int k, Eigen::Ref<Eigen::MatrixXd> dJ) {
+  require_shape("J", J.rows(), J.cols(), 6, -1);
+  require_shape("dJ", dJ.rows(), dJ.cols(), 6, J.cols());
+  if (k < 0 || k >= J.cols()) throw ShapeError("k: column " + std::to_string(k) + " outside the Jacobian");
+  const Eigen::Vector3d w_k = J.block<3, 1>(3, k);
+  const Eigen::Vector3d v_k = J.block<3, 1>(0, k);
+  for (long i = 0; i < J.cols(); ++i) {
+    const Eigen::Vector3d v_i = J.block<3, 1>(0, i);
+    const Eigen::Vector3d w_i = J.block<3, 1>(3, i);
+    if (k < i) {
+      dJ.block<3, 1>(0, i) = w_k.cross(v_i);
+      dJ.block<3, 1>(3, i) = w_k.cross(w_i);
+    } else {
+      dJ.block<3, 1>(0, i) = w_i.cross(v_k);
+      dJ.block<3, 1>(3, i).setZero();
+    }
+  }
 }
 
 void split_columns(const Model& model, const Eigen::Ref<const Eigen::MatrixXd>& J,

@@ -24,6 +24,12 @@ void frame_jacobian(const Model& model, const Data& data, int frame, Eigen::Ref<
 void frame_jacobian_body_twist(const Model& model, const Data& data, int frame,
                                Eigen::Ref<Eigen::MatrixXd> J);
 
+/// dJ = dJ/dzeta_k (6 x n_dof) of a frame Jacobian J w.r.t. zeta_dot (as written by frame_jacobian), from J
+/// alone. zeta's order is the chain order (x, y, z, yaw, pitch, roll, arm joints); column i is a rotation
+/// [a_i x (p_f - o_i); a_i] or a translation [a_i; 0]. An upstream DOF k < i rotates column i rigidly:
+/// dJ_i = [w_k x v_i; w_k x w_i]; a DOF k >= i only moves the frame origin: dJ_i = [w_i x v_k; 0].
+void jacobian_derivative(const Eigen::Ref<const Eigen::MatrixXd>& J, int k, Eigen::Ref<Eigen::MatrixXd> dJ);
+
 /// Splits the columns of J (rows x n_dof) into J_c (rows x n_actuated) and J_u (rows x n_dof - n_actuated),
 /// seed 000 eq 6: J zeta_dot = J_c zeta_c_dot + J_u zeta_u_dot.
 void split_columns(const Model& model, const Eigen::Ref<const Eigen::MatrixXd>& J,

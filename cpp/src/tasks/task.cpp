@@ -1,0 +1,76 @@
+#include "aeroqp/tasks/task.hpp"
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "aeroqp/errors.hpp"
+
+namespace aeroqp::tasks {
+
+void require_vector(const char* what, const Eigen::Ref<const Eigen::VectorXd>& v, long n) {
+  require_shape(what, v.size(), 1, n, 1);
+  require_finite(what, v.data(), v.size());
+}
+
+Task::Task(const Model& model, std::string name, int rows, int value_size, TaskKind kind, double gain)
+    : model_(model),
+      value_(Eigen::VectorXd::Zero(value_size)),
+      J_(Eigen::MatrixXd::Zero(rows, model.n_dof())),
+      error_(Eigen::VectorXd::Zero(rows)),
+      lower_(Eigen::VectorXd::Constant(rows, -std::numeric_limits<double>::infinity())),
+      upper_(Eigen::VectorXd::Constant(rows, std::numeric_limits<double>::infinity())),
+      drift_(Eigen::VectorXd::Zero(rows)),
+      feedforward_(Eigen::VectorXd::Zero(rows)),
+      name_(std::move(name)),
+      kind_(kind),
+      rows_(rows),
+      gain_(0.0),
+      target_velocity_(Eigen::VectorXd::Zero(rows)),
+      velocity_lower_(Eigen::VectorXd::Zero(rows)),
+      velocity_upper_(Eigen::VectorXd::Zero(rows)) {
+  if (rows <= 0) throw EmptyLevelError("task '" + name_ + "' needs at least one row");
+  set_gain(gain);
+}
+
+void Task::set_gain(double gain) {
+  if (!(gain >= 0.0) || !std::isfinite(gain)) {
+    throw BoundsError("gain: task '" + name_ + "' needs a finite gain >= 0, got " + std::to_string(gain));
+  }
+  gain_ = gain;
+}
+
+void Task::set_feedforward(const Eigen::Ref<const Eigen::VectorXd>& sigma_d_dot) {
+  require_vector("sigma_d_dot", sigma_d_dot, rows_);
+  feedforward_ = sigma_d_dot;
+}
+
+void Task::set_bounds(const Eigen::Ref<const Eigen::VectorXd>& lower, const Eigen::Ref<const Eigen::VectorXd>& upper) {
+  require_shape("lower", lower.size(), 1, rows_, 1);
+  require_shape("upper", upper.size(), 1, rows_, 1);
+  for (int i = 0; i < rows_; ++i) {
+    if (std::isnan(lower[i]) || std::isnan(upper[i])) throw NonFiniteError("lower / upper hold NaN");
+    if (lower[i] > upper[i]) {
+      throw BoundsError("lower / upper: row " + std::to_string(i) + " of task '" + name_ + "' has lower > upper");
+    }
+  }
+  lower_ = lower;
+  upper_ = upper;
+}
+
+void Task::update(const Data& data) {
+  if (data.zeta.size() != model_.n_dof()) throw ShapeError("data: sized for another model");
+  compute(data);
+  if (kind_ == TaskKind::Equality) {
+    // seed 002 eq 16: task velocity = feed-forward + gain * error (minus the motion already given by drift).
+    target_velocity_ = feedforward_ + gain_ * error_ - drift_;
+  } else {
+    for (int i = 0; i < rows_; ++i) {
+      // A bound at infinity stays there (gain * inf), also for a zero gain.
+      velocity_lower_[i] = std::isinf(lower_[i]) ? lower_[i] : gain_ * (lower_[i] - value_[i]) - drift_[i];
+      velocity_upper_[i] = std::isinf(upper_[i]) ? upper_[i] : gain_ * (upper_[i] - value_[i]) - drift_[i];
+    }
+  }
+}
+
+}  // namespace aeroqp::tasks
