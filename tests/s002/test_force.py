@@ -107,6 +107,8 @@ def test_stiffness_stays_within_bounds():
     for _ in range(100):
         adm.step(np.zeros(6), np.full(6, 50.0), 0.01)  # less force than desired: the spring stiffens
     np.testing.assert_array_equal(adm.stiffness, 200.0)
+    adm.step(np.zeros(6), np.full(6, -50.0), 0.01, adapt=False)  # held
+    np.testing.assert_array_equal(adm.stiffness, 200.0)
 
 
 def test_compliant_pose_and_twist():

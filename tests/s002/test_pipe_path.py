@@ -70,9 +70,21 @@ def test_rectangle_path_length_vertices_and_top_crossing():
     np.testing.assert_allclose([lp, phi], [0.3, np.deg2rad(40)], atol=1e-12)
 
 
+def test_tool_roll_turns_the_frame_about_the_tool_axis():
+    pipe = _pipe()
+    plain = PipePath(pipe, [[0.0, -0.3], [0.2, 0.3]], speed=0.1)
+    rolled = PipePath(pipe, [[0.0, -0.3], [0.2, 0.3]], speed=0.1, tool_roll=np.pi / 2)
+    for s in (0.0, 0.1, plain.length):
+        Rp, Rr = plain.pose(s)[:3, :3], rolled.pose(s)[:3, :3]
+        np.testing.assert_allclose(Rr[:, 2], Rp[:, 2], atol=1e-12)  # same tool axis
+        np.testing.assert_allclose(Rr[:, 0], Rp[:, 1], atol=1e-12)  # x turned onto the old y
+        np.testing.assert_allclose(rolled.pose(s)[:3, 3], plain.pose(s)[:3, 3])
+    np.testing.assert_allclose(plain.vertex_arc_lengths, [0.0, plain.length])
+
+
 def test_twist_matches_finite_difference_of_pose():
     pipe = _pipe()
-    path = PipePath(pipe, [[-0.2, -0.5], [0.1, 0.4], [0.3, 0.4]], speed=0.05)
+    path = PipePath(pipe, [[-0.2, -0.5], [0.1, 0.4], [0.3, 0.4]], speed=0.05, tool_roll=0.4)
     eps = 1e-7
     for s in (0.01, 0.2, path.length - 0.05):
         tw = path.twist(s, 0.05)

@@ -85,16 +85,18 @@ class AdmittanceModel:
         self.stiffness = self.params.stiffness.copy()
         """Current K_S(t), (6,)."""
 
-    def step(self, h_ee: np.ndarray, h_ee_desired: np.ndarray, dt: float) -> np.ndarray:
+    def step(self, h_ee: np.ndarray, h_ee_desired: np.ndarray, dt: float, adapt: bool = True) -> np.ndarray:
         """Advance ``dt`` s with the measured wrench ``h_ee`` (6,) and the desired one ``h_ee_desired`` (6,).
 
         Both wrenches act on the end-effector, expressed in {E_d} ([N, N, N, N m, N m, N m]).
-        Returns the new offset eta_tilde (6,).
+        ``adapt=False`` holds the stiffness (the paper's "default parameters" before the desired force is
+        set). Returns the new offset eta_tilde (6,).
         """
         h = as_vector("h_ee", h_ee, N_AXES)
         h_d = as_vector("h_ee_desired", h_ee_desired, N_AXES)
         dt = as_scalar("dt", dt, low=0.0, strict_low=True)
-        self._adapt_stiffness(h, h_d, dt)
+        if adapt:
+            self._adapt_stiffness(h, h_d, dt)
         self._advance(h, dt)
         return self.offset.copy()
 

@@ -5,7 +5,8 @@ A point on its surface has cylindrical coordinates (l_p, phi_p): l_p (m) is the 
 from the centre point and phi_p (rad) the angle between the vertical axis and the radius through the
 point, positive as a right-handed rotation about the pipe axis. The user gives a piecewise-linear path in
 (l_p, phi_p); the end-effector orientation at each point comes from the surface normal: the tool axis
-z_E points into the surface (along the inward normal) and x_E along the pipe axis.
+z_E points into the surface (along the inward normal) and x_E along the pipe axis, optionally turned by a
+constant ``tool_roll`` about the tool axis (to match the tool frame of a given arm).
 """
 
 from __future__ import annotations
@@ -80,10 +81,11 @@ class PipePath:
     vertices: (k, 2) array of (l_p m, phi_p rad), k >= 2.
     speed: surface speed along the path, m/s (> 0).
     standoff: distance of the end-effector origin outside the pipe surface, m (0: on the surface).
+    tool_roll: constant rotation of the end-effector frame about its z axis (the tool axis), rad.
     The arc length of a segment on the cylinder of radius r is sqrt(dl^2 + (r dphi)^2) (a helix).
     """
 
-    def __init__(self, pipe: Pipe, vertices, speed: float, standoff: float = 0.0) -> None:
+    def __init__(self, pipe: Pipe, vertices, speed: float, standoff: float = 0.0, tool_roll: float = 0.0) -> None:
         if not isinstance(pipe, Pipe):
             raise BoundsError(f"pipe must be a Pipe, got {type(pipe).__name__}")
         v = np.asarray(vertices, dtype=float)
@@ -96,6 +98,9 @@ class PipePath:
         self.speed = as_scalar("speed", speed, low=0.0, strict_low=True)
         self.standoff = as_scalar("standoff", standoff, low=-pipe.radius, strict_low=True)
         self.radius = pipe.radius + self.standoff
+        roll = as_scalar("tool_roll", tool_roll)
+        c, s = np.cos(roll), np.sin(roll)
+        self._R_roll = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         steps = np.diff(v, axis=0)
         seg = np.hypot(steps[:, 0], self.radius * steps[:, 1])
         if np.any(seg <= 0.0):
@@ -106,6 +111,11 @@ class PipePath:
     def length(self) -> float:
         """Total arc length, m."""
         return float(self._cum[-1])
+
+    @property
+    def vertex_arc_lengths(self) -> np.ndarray:
+        """Arc length (k,) of every vertex from the start, m."""
+        return self._cum.copy()
 
     @property
     def duration(self) -> float:
@@ -127,7 +137,7 @@ class PipePath:
         """Stiff desired end-effector pose T_world_ee (4, 4) at arc length ``s``."""
         lp, phi, _, _ = self.coordinates(s)
         T = np.eye(4)
-        T[:3, :3] = self.pipe.ee_rotation(phi)
+        T[:3, :3] = self.pipe.ee_rotation(phi) @ self._R_roll
         T[:3, 3] = self.pipe.surface_point(lp, phi, self.radius)
         return T
 
