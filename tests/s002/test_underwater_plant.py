@@ -9,7 +9,15 @@ from aeroqp import models
 from aeroqp.errors import BoundsError, ShapeError, UnknownNameError
 from aeroqp.force import feedforward_wrench
 from aeroqp.planning.pipe_path import Pipe
-from aeroqp.plants.underwater import ArmParams, ContactParams, UnderwaterPlant, VehicleParams, rotation_zyx
+from aeroqp.plants.underwater import (
+    ArmParams,
+    ContactParams,
+    UnderwaterPlant,
+    VehicleParams,
+    body_rates,
+    euler_rates,
+    rotation_zyx,
+)
 
 GRAVITY = (0.0, 0.0, 9.81)  # NED
 Q_TOOL_DOWN = np.array([0.0, -0.1, -1.47, 0.0])  # tool pointing (almost) straight down
@@ -35,6 +43,21 @@ def _pipe_under_tip(robot, zeta, depth):
     """Real pipe (axis along y) whose top lies ``depth`` above the tool tip."""
     tip = robot.ee_pose(zeta)[:3, 3]
     return Pipe(center=tip + [0.0, 0.0, 0.25 - depth], axis=[0, 1, 0], vertical=[0, 0, -1], radius=0.25, length=2.0)
+
+
+def test_attitude_kinematics_match_rotation_derivative():
+    rng = np.random.default_rng(2)
+    for _ in range(5):
+        yaw, pitch, roll = rng.uniform(-1.2, 1.2, 3)
+        omega_body = rng.normal(size=3)
+        rates = euler_rates(pitch, roll, omega_body)
+        eps = 1e-7
+        R0 = rotation_zyx(yaw, pitch, roll)
+        R1 = rotation_zyx(yaw + eps * rates[0], pitch + eps * rates[1], roll + eps * rates[2])
+        S = R0.T @ (R1 - R0) / eps  # skew(omega_body) for R_dot = R skew(omega_body)
+        np.testing.assert_allclose([S[2, 1], S[0, 2], S[1, 0]], omega_body, atol=1e-5)
+        np.testing.assert_allclose(body_rates(pitch, roll, rates), omega_body, atol=1e-12)
+        np.testing.assert_allclose(R0, pin.rpy.rpyToMatrix(roll, pitch, yaw), atol=1e-12)
 
 
 def test_passive_roll_is_stable_and_matches_the_ode(robot):

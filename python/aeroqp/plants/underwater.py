@@ -150,6 +150,15 @@ def euler_rates(pitch: float, roll: float, omega_body: np.ndarray) -> np.ndarray
     return np.array([(sr * q + cr * r) / cp, cr * q - sr * r, p + tp * (sr * q + cr * r)])
 
 
+def body_rates(pitch: float, roll: float, rates_zyx: np.ndarray) -> np.ndarray:
+    """Body angular velocity [p, q, r] from the ZYX angle rates (yaw_dot, pitch_dot, roll_dot), rad/s; the
+    inverse of :func:`euler_rates`."""
+    yaw_dot, pitch_dot, roll_dot = rates_zyx
+    cr, sr = np.cos(roll), np.sin(roll)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    return np.array([roll_dot - sp * yaw_dot, cr * pitch_dot + sr * cp * yaw_dot, -sr * pitch_dot + cr * cp * yaw_dot])
+
+
 class UnderwaterPlant:
     """Vehicle + arm + pipe contact + wrist F/T sensor, stepped with semi-implicit Euler.
 
