@@ -2,6 +2,9 @@
 // forward_kinematics(model, data, zeta) followed by frame_jacobian(model, data, frame, J) into a
 // preallocated Fortran-ordered float64 array: no copy, no allocation.
 #include "aeroqp/errors.hpp"
+#include <sstream>
+
+#include "aeroqp/kinematics/chain_io.hpp"
 #include "aeroqp/kinematics/kinematics.hpp"
 #include "arrays.hpp"
 #include "bindings.hpp"
@@ -186,6 +189,21 @@ void bind_kinematics(py::module_& m) {
         return dJ;
       },
       py::arg("J"), py::arg("k"), "dJ/dzeta_k (6 x n_dof) of a frame Jacobian w.r.t. zeta_dot.");
+  m.def(
+      "chain_to_string",
+      [](const Model& model) {
+        std::ostringstream out;
+        write_chain(model, out);
+        return out.str();
+      },
+      py::arg("model"), "The model in the aeroqp-chain text format (aeroqp/kinematics/chain_io.hpp).");
+  m.def(
+      "chain_from_string",
+      [](const std::string& text) {
+        std::istringstream in(text);
+        return std::make_shared<Model>(read_chain(in));
+      },
+      py::arg("text"), "A KinematicsModel from aeroqp-chain text; ModelError names the bad line.");
 }
 
 }  // namespace aeroqp::bindings

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from os import PathLike
+from pathlib import Path
 
 import numpy as np
 
@@ -260,6 +261,21 @@ class VehicleManipulator:
             _actuated_flags(actuated),
         )
         return cls(_with_extra_frames(core, extra_frames), ee_frame)
+
+    @classmethod
+    def from_chain(cls, path: str | PathLike, ee_frame: str = "ee") -> VehicleManipulator:
+        """Model from an aeroqp-chain file written by :meth:`save_chain` (also readable from C++ with
+        ``aeroqp::kinematics::load_chain``)."""
+        try:
+            text = Path(path).read_text()
+        except OSError as exc:
+            raise ModelError(f"path: cannot read {str(path)!r}: {exc}") from exc
+        return cls(_core.chain_from_string(text), ee_frame)
+
+    def save_chain(self, path: str | PathLike) -> None:
+        """Writes the kinematic model as an aeroqp-chain text file, for C++ programs that embed the kernel
+        (``aeroqp::kinematics::load_chain(path)``); the round trip is exact."""
+        Path(path).write_text(_core.chain_to_string(self._model))
 
     # ---- description ----------------------------------------------------------------------------------
     @property
