@@ -14,11 +14,29 @@
 namespace aeroqp::bindings {
 namespace py = pybind11;
 
+/// `obj` converted to the float64 array type `Array` (an empty object when NumPy cannot convert it). Only
+/// real numbers convert: complex, boolean, string and object arrays raise ShapeError naming `what` instead
+/// of being cast silently (NumPy would drop an imaginary part or turn True into 1.0).
+template <class Array>
+py::object converted(const py::handle& obj, const char* what) {
+  const py::array natural = py::array::ensure(obj);
+  if (!natural) {
+    PyErr_Clear();
+    return {};
+  }
+  const char kind = natural.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u') {
+    throw ShapeError(std::string(what) + ": expected a float64 array of real numbers, got dtype " +
+                     py::str(natural.dtype()).cast<std::string>());
+  }
+  return Array::ensure(natural);
+}
+
 /// A read-only float64 vector view of `obj`. `keep` (initially empty) receives a converted copy when `obj` is
 /// not a contiguous float64 array; it must outlive the view.
 inline Eigen::Map<const Eigen::VectorXd> input_vector(const py::handle& obj, py::object& keep, const char* what) {
   using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  keep = Array::check_(obj) ? py::reinterpret_borrow<py::object>(obj) : py::object(Array::ensure(obj));
+  keep = Array::check_(obj) ? py::reinterpret_borrow<py::object>(obj) : converted<Array>(obj, what);
   if (!keep) {
     PyErr_Clear();
     throw ShapeError(std::string(what) + ": expected a float64 vector");
@@ -33,7 +51,7 @@ inline Eigen::Map<const Eigen::VectorXd> input_vector(const py::handle& obj, py:
 /// A read-only column-major float64 matrix view of `obj` (converted into `keep` when needed, as above).
 inline Eigen::Map<const Eigen::MatrixXd> input_matrix(const py::handle& obj, py::object& keep, const char* what) {
   using Array = py::array_t<double, py::array::f_style | py::array::forcecast>;
-  keep = Array::check_(obj) ? py::reinterpret_borrow<py::object>(obj) : py::object(Array::ensure(obj));
+  keep = Array::check_(obj) ? py::reinterpret_borrow<py::object>(obj) : converted<Array>(obj, what);
   if (!keep) {
     PyErr_Clear();
     throw ShapeError(std::string(what) + ": expected a float64 matrix");

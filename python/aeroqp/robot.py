@@ -96,7 +96,14 @@ def _joint_spec_from_pinocchio(model, j: int) -> _core.JointSpec:
     if kind in ("RX", "RY", "RZ", "PX", "PY", "PZ", "RUBX", "RUBY", "RUBZ"):
         axis = np.array(axes[kind[-1]])
     elif kind in ("RevoluteUnaligned", "PrismaticUnaligned", "RevoluteUnboundedUnaligned"):
-        axis = np.array(joint.extract().axis, dtype=float)
+        # The motion subspace [v; w] is [axis; 0] (prismatic) or [0; axis] (revolute); Pinocchio's Python
+        # bindings expose no ``axis`` for RevoluteUnboundedUnaligned (a continuous joint off the x/y/z axes).
+        import pinocchio as pin
+
+        joint_data = joint.createData()
+        joint.calc(joint_data, pin.neutral(model))
+        S = np.asarray(joint_data.S, dtype=float).ravel()
+        axis = S[:3] if kind.startswith("P") else S[3:]
     else:
         raise ModelError(
             f"urdf: joint {model.names[j]!r} has unsupported type {kind}; "
@@ -113,6 +120,34 @@ def _joint_spec_from_pinocchio(model, j: int) -> _core.JointSpec:
     return _core.JointSpec(
         model.names[j], jtype, model.jointPlacements[j].homogeneous, axis, lower, upper, velocity
     )
+
+
+def _check_urdf_structure(xml: str, model, what: str) -> None:
+    """ModelError naming ``what`` for what Pinocchio accepts silently but the serial-arm model cannot hold:
+    mimic joints (Pinocchio would make them independent joints) and links not connected to the root link
+    (Pinocchio drops them, e.g. the links of a joint cycle)."""
+    import xml.etree.ElementTree as ET
+
+    import pinocchio as pin
+
+    try:
+        robot = ET.fromstring(xml)
+    except ET.ParseError as exc:
+        raise ModelError(f"{what}: the URDF is not well-formed XML: {exc}") from exc
+    for joint in robot.iter("joint"):
+        mimic = joint.find("mimic")
+        if mimic is not None:
+            raise ModelError(
+                f"{what}: joint {joint.get('name')!r} mimics joint {mimic.get('joint')!r}; mimic joints are "
+                "not supported (a serial arm of independent joints is required)"
+            )
+    bodies = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+    detached = [name for link in robot.findall("link") if (name := link.get("name")) not in bodies]
+    if detached:
+        raise ModelError(
+            f"{what}: links {', '.join(map(repr, detached))} are not connected to the root link {bodies[0]!r} "
+            "(a joint cycle or a missing joint)"
+        )
 
 
 def _core_from_pinocchio(model, actuated: Iterable[str]) -> _core.KinematicsModel:
@@ -170,8 +205,10 @@ class VehicleManipulator:
 
         try:
             model = pin.buildModelFromUrdf(str(path))
-        except (RuntimeError, ValueError) as exc:
+            xml = Path(path).read_text()
+        except (RuntimeError, ValueError, OSError) as exc:
             raise ModelError(f"path: cannot build a model from {str(path)!r}: {exc}") from exc
+        _check_urdf_structure(xml, model, "path")
         return cls(_with_extra_frames(_core_from_pinocchio(model, actuated), extra_frames), ee_frame)
 
     @classmethod
@@ -191,6 +228,7 @@ class VehicleManipulator:
             model = pin.buildModelFromXML(xml)
         except (RuntimeError, ValueError) as exc:
             raise ModelError(f"xml: cannot build a model from the URDF text: {exc}") from exc
+        _check_urdf_structure(xml, model, "xml")
         return cls(_with_extra_frames(_core_from_pinocchio(model, actuated), extra_frames), ee_frame)
 
     @classmethod

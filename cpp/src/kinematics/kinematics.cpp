@@ -53,6 +53,18 @@ void update(const Model& model, Data& data, const Eigen::Ref<const Eigen::Vector
     const Transform& T_world_parent = j < 0 ? data.T_world_vehicle : data.T_world_joint[j];
     data.T_world_frame[f] = T_world_parent * model.frame_placement(f);
   }
+  // A finite but huge zeta (e.g. prismatic travel near DBL_MAX) can overflow a position to Inf, and the
+  // Jacobians would then hold NaN (Inf x 0): refuse such a configuration instead of returning it.
+  for (const Transform& T : data.T_world_joint) {
+    if (!T.p.allFinite()) {
+      throw NonFiniteError("zeta: forward kinematics overflows (a joint position is not finite)");
+    }
+  }
+  for (const Transform& T : data.T_world_frame) {
+    if (!T.p.allFinite()) {
+      throw NonFiniteError("zeta: forward kinematics overflows (a frame position is not finite)");
+    }
+  }
 }
 
 namespace {

@@ -1,6 +1,7 @@
 #include "aeroqp/kinematics/model.hpp"
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
 #include <utility>
@@ -10,6 +11,8 @@
 namespace aeroqp::kinematics {
 
 namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void require_unique(std::set<std::string>& seen, const std::string& name, const char* kind) {
   if (name.empty()) throw ModelError(std::string(kind) + " name must not be empty");
@@ -38,9 +41,11 @@ Model::Model(std::vector<JointSpec> joints, std::vector<FrameSpec> frames,
     const double norm = j.axis.norm();
     if (j.type != JointType::Fixed && norm < 1e-12) throw ModelError(what + " axis must be non-zero");
     if (norm >= 1e-12) j.axis /= norm;
-    if (std::isnan(j.lower) || std::isnan(j.upper) || j.lower > j.upper) {
-      throw BoundsError(what + " limits: lower must be <= upper (got " + std::to_string(j.lower) + ", " +
-                        std::to_string(j.upper) + ")");
+    // lower = +inf or upper = -inf leaves no position inside the limits even though lower <= upper.
+    if (std::isnan(j.lower) || std::isnan(j.upper) || j.lower > j.upper || j.lower == kInf ||
+        j.upper == -kInf) {
+      throw BoundsError(what + " limits: lower must be <= upper, lower < +inf and upper > -inf (got " +
+                        std::to_string(j.lower) + ", " + std::to_string(j.upper) + ")");
     }
     if (!(j.velocity_limit > 0.0)) {
       throw BoundsError(what + " velocity_limit must be > 0 (got " + std::to_string(j.velocity_limit) + ")");

@@ -33,7 +33,7 @@ def module(name: str) -> ModuleType:
     return importlib.import_module(f"aeroqp.models.{name}")
 
 
-def load(name: str, **overrides) -> VehicleManipulator:
+def load(name: str, /, **overrides) -> VehicleManipulator:
     """Builds model ``name``; ``overrides`` go to its ``build`` (unknown ones raise UnknownNameError)."""
     mod = module(name)
     accepted = inspect.signature(mod.build).parameters
