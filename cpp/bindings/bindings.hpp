@@ -12,4 +12,5 @@ namespace py = pybind11;
 void bind_errors(py::module_& m);
 void bind_kinematics(py::module_& m);
 void bind_tasks(py::module_& m);
+void bind_planning(py::module_& m);
 }  // namespace aeroqp::bindings

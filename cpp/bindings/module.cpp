@@ -9,4 +9,5 @@ PYBIND11_MODULE(_core, m) {
   aeroqp::bindings::bind_errors(m);
   aeroqp::bindings::bind_kinematics(m);
   aeroqp::bindings::bind_tasks(m);
+  aeroqp::bindings::bind_planning(m);
 }

@@ -104,7 +104,8 @@ class IKSolution:
     in_plane: np.ndarray
 
 
-def _wrap(angle: np.ndarray) -> np.ndarray:
+def wrap(angle: np.ndarray) -> np.ndarray:
+    """Angles wrapped to (-pi, pi]."""
     return np.pi - np.mod(np.pi - angle, 2.0 * np.pi)
 
 
@@ -145,11 +146,33 @@ def ik(
     q1 = np.stack([2 * np.arctan2(s + 2 * A1 * m, e1), 2 * np.arctan2(-s + 2 * A1 * m, e1)], axis=-1)
     q12 = np.stack([2 * np.arctan2(2 * A2 * m - s, e2), 2 * np.arctan2(2 * A2 * m + s, e2)], axis=-1)
     q = np.empty(T.shape[:-2] + (2, N_JOINTS))
-    q[..., 0] = _wrap(q1)
-    q[..., 1] = _wrap(q12 - q1)
-    q[..., 2] = _wrap(q123[..., None] - q12)
+    q[..., 0] = wrap(q1)
+    q[..., 1] = wrap(q12 - q1)
+    q[..., 2] = wrap(q123[..., None] - q12)
     q[..., 3] = q4[..., None]
     lo, hi = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
     within = np.all((q >= lo) & (q <= hi), axis=-1)
     valid = within & (reachable & in_plane)[..., None]
     return IKSolution(q=q, valid=valid, reachable=reachable, in_plane=in_plane)
+
+
+def project_to_plane(T_base_ee: np.ndarray) -> np.ndarray:
+    """The gripper pose the arm can take that is nearest to T_base_ee (..., 4, 4).
+
+    The Table 1 arm reaches only poses with p_z = 0 and the approach axis a in the plane z = 0 (eq 5),
+    R = Rz(q1 + q2 + q3) Rx(pi/2) Rz(q4). The projection drops p_z, keeps the in-plane direction of a
+    (q1 + q2 + q3 = atan2(a_x, -a_y)) and the roll q4 = atan2(n_z, o_z) of eq 5. Returns (..., 4, 4).
+    """
+    T = _check("T_base_ee", T_base_ee, (4, 4))
+    q123 = np.arctan2(T[..., 0, 2], -T[..., 1, 2])
+    q4 = np.arctan2(T[..., 2, 0], T[..., 2, 1])
+    c, s = np.cos(q123), np.sin(q123)
+    c4, s4 = np.cos(q4), np.sin(q4)
+    out = np.zeros(T.shape)
+    # columns n = c4 x3 + s4 y3, o = -s4 x3 + c4 y3, a = z3 with x3 = (c, s, 0), y3 = (0, 0, 1), z3 = (s, -c, 0)
+    out[..., 0, 0], out[..., 1, 0], out[..., 2, 0] = c4 * c, c4 * s, s4
+    out[..., 0, 1], out[..., 1, 1], out[..., 2, 1] = -s4 * c, -s4 * s, c4
+    out[..., 0, 2], out[..., 1, 2] = s, -c
+    out[..., 0, 3], out[..., 1, 3] = T[..., 0, 3], T[..., 1, 3]
+    out[..., 3, 3] = 1.0
+    return out

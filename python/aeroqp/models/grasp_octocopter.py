@@ -49,10 +49,10 @@ T_VEHICLE_BASE: np.ndarray = np.array(
 )
 
 # Joint angle limits (rad). Seed 001 says only that they "depend on the specifications of servo motors";
-# chosen: +-2.9 rad (+-166 deg, a 330 deg servo range) for joints 1-3, which contains Table 2's
-# Theta_m (2.79 rad on joint 2), and +-pi for the wrist roll joint 4.
-JOINT_LOWER: np.ndarray = np.array([-2.9, -2.9, -2.9, -np.pi])
-JOINT_UPPER: np.ndarray = np.array([2.9, 2.9, 2.9, np.pi])
+# chosen: +-3.04 rad (+-174 deg, the ~350 deg range of a Dynamixel-class servo) for joints 1-3, which
+# contains Table 2's Theta_m (2.79 rad on joint 2), and +-pi for the wrist roll joint 4.
+JOINT_LOWER: np.ndarray = np.array([-3.04, -3.04, -3.04, -np.pi])
+JOINT_UPPER: np.ndarray = np.array([3.04, 3.04, 3.04, np.pi])
 # seed 001 Section 7.1: joint velocity limits [-pi/2, pi/2] rad/s and acceleration limits [-pi, pi] rad/s^2.
 VELOCITY_LIMIT: np.ndarray = np.full(4, np.pi / 2)
 ACCELERATION_LIMIT: np.ndarray = np.full(4, np.pi)

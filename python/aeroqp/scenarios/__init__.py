@@ -40,7 +40,7 @@ class ScenarioSpec:
 
 
 _REGISTRY: dict[str, ScenarioSpec] = {}
-_MODULES: tuple[str, ...] = ("carma_track", "carma_workspace")
+_MODULES: tuple[str, ...] = ("carma_track", "carma_workspace", "grasp")
 HEADLINE: str | None = "carma-workspace"
 
 

@@ -1,0 +1,455 @@
+"""Scenario ``grasp``: seed 001's aerial grasp, planned around two obstacles and executed under disturbance.
+
+The octocopter hovers with the target's tag in view (the approach phase of seed 001 Sec. 7.3 is over). At
+``observe_s`` the target pose T_a^b(0) is read from the camera (eq 9), the grasp pose is solved by the
+closed-form IK (eq 5-8) and the two-stage quintic trajectory is planned with NSGA-II around the obstacle
+cloud (eq 10-17). While the arm executes it, the wind shakes the vehicle, the target may drift, the visual
+tracking PD turns the camera and the vehicle (eq 18-19), the trajectory is compensated every T2 from the
+latest detection (eq 20-22) and followed by the time-differential filter (eq 23). The gripper closes at
+t_g + ``close_after_s``; the grasp succeeds when the target's grasp point is inside the gripper's tolerance
+box and no link touched an obstacle. Each run also executes the same plan without compensation (unless
+``no_compensation`` is set, which runs only that) to report what compensation buys.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from aeroqp.errors import BoundsError
+from aeroqp.models import grasp_arm, grasp_octocopter
+from aeroqp.planning.clearance import PlanarLinkClearance, segment_point_distance
+from aeroqp.planning.grasp_planner import GraspPlan, GraspPlanningProblem, NSGA2Settings, plan
+from aeroqp.plants.grasp import GraspPlant, GraspPlantParams
+from aeroqp.plants.multirotor import WindGust
+from aeroqp.scenarios import ScenarioResult, register
+from aeroqp.vision.camera import PitchCameraRig, invert_pose
+from aeroqp.vision.compensation import TrajectoryCompensator
+from aeroqp.vision.following import FOLLOW_RATE_HZ, T1_S, T2_S, TimeDifferentialFilter
+from aeroqp.vision.tracking import VisualTrackingPD
+
+# The gripper frame at the grasp in the tag frame (tag: x right, y down, z into the tag as seen by the
+# camera): approach a along the tag's z, n up (-y_tag), o = x_tag; the grasp point is 1 cm behind the tag
+# (a tag on the front of a 2 cm stem). Chosen: seed 001 only says the object is grasped horizontally.
+T_TARGET_GRASP = np.array(
+    [[0.0, 1.0, 0.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.01], [0.0, 0.0, 0.0, 1.0]]
+)
+
+
+@dataclass(frozen=True)
+class GraspScenarioParams:
+    """Scenario parameters with their sources (lengths m, angles rad, times s).
+
+    start_ee_base, target_ee_base: gripper positions in the arm plane (base x0, y0) at the start and at the
+    grasp, seed 001 Fig. 7 ((0.0, -0.19) -> (0.27, -0.16)), the gripper horizontal (seed 001 Sec. 7.1).
+    start_solution: which IK solution is the start (1: eq 7, the elbow folded back behind the arm base).
+    obstacles: two boxes (centre, size) in the arm base frame, chosen: one under the direct forward motion
+    (a ledge below the target) that the gripper must rise over, one above the approach (a branch).
+    d_safe: safety distance of eq 16 (seed 001 gives none; 6 cm covers the 1 cm link half-thickness and
+    most of the hovering error). link_radius: half-thickness of the links (contact when nearer).
+    Trial randomisation (``jitter`` entries): target position and heading, obstacle positions, wind,
+    target drift; the wind sigma range makes the vehicle shake by 2-8 cm peak (median 5 cm) as in seed 001 Sec. 7.3
+    ("shook with a maximum magnitude of approximately 8 cm").
+    Gripper tolerance (half-widths in the gripper frame): 2.5 cm along the approach axis a (jaw depth),
+    2 cm between the jaws (o), 3 cm along n (the stem length below the mushroom cap); chosen.
+    Timing: observe at 0.5 s, plan within the 1.0 s budget (the simulation waits exactly that long), close
+    the gripper 0.5 s after t_g (two filter time constants T1 of eq 23).
+    """
+
+    hover_world: tuple[float, float, float] = (0.0, 0.0, 1.5)
+    start_ee_base: tuple[float, float] = (0.0, -0.19)
+    target_ee_base: tuple[float, float] = (0.27, -0.16)
+    target_jitter_m: tuple[float, float, float] = (0.02, 0.02, 0.01)
+    target_heading_jitter_rad: float = 0.08
+    start_solution: int = 1
+    obstacles: tuple[tuple[tuple[float, float, float], tuple[float, float, float]], ...] = (
+        ((0.09, -0.295, 0.0), (0.06, 0.06, 0.10)),
+        ((0.17, -0.04, 0.0), (0.06, 0.05, 0.10)),
+    )
+    obstacle_jitter_m: float = 0.01
+    obstacle_spacing_m: float = 0.01
+    d_safe_m: float = 0.06
+    link_radius_m: float = 0.01
+    wind_sigma_mps: tuple[float, float] = (0.4, 1.0)
+    wind_tau_s: float = 1.5
+    drift_amplitude_m: tuple[float, float] = (0.0, 0.02)
+    drift_frequency_hz: tuple[float, float] = (0.05, 0.3)
+    tolerance_m: tuple[float, float, float] = (0.03, 0.02, 0.025)  # (n, o, a)
+    observe_s: float = 0.5
+    planning_budget_s: float = 1.0
+    close_after_s: float = 0.5
+
+
+PARAMS = GraspScenarioParams()
+
+
+def box_points(centre: np.ndarray, size: np.ndarray, spacing: float) -> np.ndarray:
+    """Points on the surface of an axis-aligned box (N, 3), about ``spacing`` apart (m)."""
+    axes = [np.linspace(c - s / 2, c + s / 2, max(2, int(round(s / spacing)) + 1)) for c, s in zip(centre, size,
+                                                                                                     strict=True)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    on_face = np.zeros(len(grid), dtype=bool)
+    for k, ax in enumerate(axes):
+        on_face |= (grid[:, k] == ax[0]) | (grid[:, k] == ax[-1])
+    return grid[on_face]
+
+
+def _gripper_pose_base(x: float, y: float) -> np.ndarray:
+    """The horizontal gripper (approach along x0, q4 = 0) at (x, y) in the arm plane."""
+    return grasp_arm.project_to_plane(np.array([[0.0, 0.0, 1.0, x], [1.0, 0.0, 0.0, y], [0.0, 1.0, 0.0, 0.0],
+                                                [0.0, 0.0, 0.0, 1.0]]))
+
+
+def _translation(p: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = p
+    return T
+
+
+def _rot_z(angle: float) -> np.ndarray:
+    T = np.eye(4)
+    c, s = np.cos(angle), np.sin(angle)
+    T[:2, :2] = [[c, -s], [s, c]]
+    return T
+
+
+@dataclass
+class _Trial:
+    """Everything random about one trial, drawn from its seed."""
+
+    T_world_target0: np.ndarray
+    drift_dir: np.ndarray
+    drift_amp: float
+    drift_freq: float
+    drift_phase: float
+    obstacles_world: np.ndarray
+    wind_sigma: float
+    wind_seed: int
+    camera_seed: int
+
+    def T_world_target(self, t: float) -> np.ndarray:
+        d = self.drift_amp * np.sin(2 * np.pi * self.drift_freq * t + self.drift_phase) - self.drift_amp * np.sin(
+            self.drift_phase
+        )
+        return _translation(d * self.drift_dir) @ self.T_world_target0
+
+
+def _draw_trial(seed: int, P: GraspScenarioParams, T_world_base0: np.ndarray) -> _Trial:
+    rng = np.random.default_rng(seed)
+    jitter = rng.uniform(-1.0, 1.0, 3) * np.asarray(P.target_jitter_m)
+    T_base_grasp = _translation(jitter) @ _gripper_pose_base(*P.target_ee_base)
+    T_world_grasp = T_world_base0 @ T_base_grasp
+    heading = rng.uniform(-1.0, 1.0) * P.target_heading_jitter_rad
+    T_world_grasp[:3, :3] = _rot_z(heading)[:3, :3] @ T_world_grasp[:3, :3]
+    T_world_target0 = T_world_grasp @ invert_pose(T_TARGET_GRASP)
+    clouds = []
+    for centre, size in P.obstacles:
+        c = np.asarray(centre) + rng.uniform(-1.0, 1.0, 3) * P.obstacle_jitter_m * np.array([1.0, 1.0, 0.0])
+        clouds.append(box_points(c, np.asarray(size), P.obstacle_spacing_m))
+    pts_base = np.vstack(clouds)
+    obstacles_world = (T_world_base0[:3, :3] @ pts_base.T).T + T_world_base0[:3, 3]
+    direction = rng.normal(size=3)
+    return _Trial(
+        T_world_target0=T_world_target0,
+        drift_dir=direction / np.linalg.norm(direction),
+        drift_amp=float(rng.uniform(*P.drift_amplitude_m)),
+        drift_freq=float(rng.uniform(*P.drift_frequency_hz)),
+        drift_phase=float(rng.uniform(0.0, 2 * np.pi)),
+        obstacles_world=obstacles_world,
+        wind_sigma=float(rng.uniform(*P.wind_sigma_mps)),
+        wind_seed=int(rng.integers(2**31)),
+        camera_seed=int(rng.integers(2**31)),
+    )
+
+
+def _new_plant(trial: _Trial, zeta0: np.ndarray, P: GraspScenarioParams, rig: PitchCameraRig) -> GraspPlant:
+    wind = WindGust(np.zeros(3), trial.wind_sigma, P.wind_tau_s, np.random.default_rng(trial.wind_seed))
+    p_vehicle_target = invert_pose(_translation(zeta0[:3])) @ trial.T_world_target0
+    p_servo = invert_pose(rig.T_vehicle_servo0) @ p_vehicle_target[:, 3]
+    tilt0 = float(np.arctan2(p_servo[2], p_servo[0]))
+    return GraspPlant(zeta0, trial.T_world_target, np.random.default_rng(trial.camera_seed), wind=wind, rig=rig,
+                      params=GraspPlantParams(), tilt0=tilt0)
+
+
+@dataclass
+class _Plan:
+    """The outcome of the observation and planning step at ``observe_s``."""
+
+    status: str
+    grasp_plan: GraspPlan | None = None
+    T_vehicle_target_0: np.ndarray | None = None
+    obstacles_base: np.ndarray | None = None
+
+
+@dataclass
+class _Execution:
+    """Time series and outcome of one closed-loop execution."""
+
+    t: np.ndarray
+    q: np.ndarray  # (S, 4) servo angles
+    q_command: np.ndarray  # (S, 4) follower output
+    grasp_error: np.ndarray  # (S, 3) grasp point in the gripper frame (n, o, a)
+    shake: np.ndarray  # (S,) vehicle distance from its hover point
+    clearance: np.ndarray  # (S,) executed obstacle-to-link distance
+    success: bool
+    reason: str
+    error_at_close: np.ndarray
+    compensation_failures: int
+
+
+def _observe_and_plan(trial: _Trial, plant: GraspPlant, latest, zeta0: np.ndarray, P: GraspScenarioParams,
+                      rig: PitchCameraRig, seed: int, settings: NSGA2Settings) -> _Plan:
+    """Read T_a^b(0) from the latest detection (eq 9), solve the grasp pose by IK (eq 5-8) and plan."""
+    if latest is None:
+        return _Plan("target never detected")
+    T_vehicle_target_0 = rig.T_vehicle_target(latest.tilt, latest.T_camera_target)  # eq 9
+    T_base_vehicle = invert_pose(grasp_octocopter.T_VEHICLE_BASE)
+    T_base_goal = grasp_arm.project_to_plane(T_base_vehicle @ T_vehicle_target_0 @ T_TARGET_GRASP)
+    # the obstacle cloud in the arm base frame, from the vehicle pose (motion capture in seed 001 Sec. 7)
+    T_base_world = invert_pose(plant.T_world_vehicle() @ grasp_octocopter.T_VEHICLE_BASE)
+    obstacles_base = (T_base_world[:3, :3] @ trial.obstacles_world.T).T + T_base_world[:3, 3]
+    sol = grasp_arm.ik(T_base_goal)  # eq 5-8
+    # seed 001 Sec. 4: "the invalid solution is rejected if it conflicts the geometric constraints": here a
+    # goal configuration nearer than d_safe to an obstacle; of the remaining ones the nearest to the start.
+    clearance = PlanarLinkClearance.from_points(obstacles_base).link_clearance(grasp_arm.planar_points(sol.q[:, :3]))
+    usable = sol.valid & (clearance > P.d_safe_m)
+    q_start = zeta0[6:]
+    if not usable.any():
+        return _Plan("grasp pose unreachable", T_vehicle_target_0=T_vehicle_target_0, obstacles_base=obstacles_base)
+    step = np.where(usable, np.abs(grasp_arm.wrap(sol.q - q_start)).max(axis=-1), np.inf)
+    q_goal = sol.q[int(np.argmin(step))]
+    problem = GraspPlanningProblem(q_start[:3], q_goal[:3], obstacles_base, P.d_safe_m)
+    result = plan(problem, settings, seed=seed, q4_start=float(q_start[3]), q4_goal=float(q_goal[3]))
+    status = "planned" if result.verification.limits_respected else "plan violates a constraint"
+    return _Plan(status, result, T_vehicle_target_0, obstacles_base)
+
+
+def _execute(
+    trial: _Trial,
+    zeta0: np.ndarray,
+    compensate: bool,
+    P: GraspScenarioParams,
+    rig: PitchCameraRig,
+    duration: float | None,
+    make_plan,
+) -> tuple[_Execution, _Plan]:
+    """Run the closed loop from t = 0. At ``observe_s`` ``make_plan(plant, latest_detection)`` returns the
+    :class:`_Plan`; the arm starts it ``planning_budget_s`` later."""
+    plant = _new_plant(trial, zeta0, P, rig)
+    tracker = VisualTrackingPD()
+    follower = TimeDifferentialFilter(4, T1_S)
+    follower.command(0.0, plant.q, plant.q)
+    t_exec = P.observe_s + P.planning_budget_s
+    t_end = np.inf if duration is None else float(duration)
+    planned: _Plan | None = None
+    compensator = None
+    tilt_cmd, yaw_ref = plant.tilt, float(zeta0[3])
+    latest = None
+    steps_per_comp = int(round(T2_S * FOLLOW_RATE_HZ))
+    hover = np.asarray(zeta0[:3])
+    rec = {k: [] for k in ("t", "q", "q_command", "grasp_error", "shake", "clearance")}
+    comp_failures, k = 0, 0
+    q_cmd = plant.q
+    t_close = np.inf
+    while plant.t < min(t_close, t_end) - 1e-9:
+        for det in plant.poll():
+            latest = det
+            theta_out, psi_out = tracker.update(*det.uv)  # eq 18-19
+            tilt_cmd, yaw_ref = tilt_cmd + theta_out, yaw_ref + psi_out
+        if planned is None and plant.t >= P.observe_s - 1e-9:
+            planned = make_plan(plant, latest)
+            if planned.grasp_plan is None:
+                break
+            t_close = t_exec + planned.grasp_plan.t_g + P.close_after_s
+            compensator = TrajectoryCompensator(planned.T_vehicle_target_0)
+        executing = planned is not None and plant.t >= t_exec - 1e-9
+        if executing and k % steps_per_comp == 0:
+            q_plan = planned.grasp_plan.joint_trajectory(np.array([plant.t - t_exec]))[0][:, 0]
+            q_target = q_plan
+            if compensate and latest is not None:
+                T_vehicle_target_now = rig.T_vehicle_target(latest.tilt, latest.T_camera_target)  # eq 9
+                q_target, ok = compensator.joint_targets(T_vehicle_target_now, q_plan)
+                comp_failures += not ok
+            follower.command(plant.t, q_target, plant.q)  # eq 23 from the servo readings
+        if executing:
+            q_cmd = follower.output(plant.t)
+        plant.step(q_cmd, tilt_cmd, yaw_ref)
+        k += 1
+        T_world_ee = plant.T_world_ee()
+        p_grasp = (trial.T_world_target(plant.t) @ T_TARGET_GRASP)[:3, 3]
+        links = plant.link_points_world()
+        d = segment_point_distance(links[:-1, None, :], links[1:, None, :], trial.obstacles_world[None, :, :])
+        rec["t"].append(plant.t)
+        rec["q"].append(plant.q)
+        rec["q_command"].append(q_cmd.copy())
+        rec["grasp_error"].append(T_world_ee[:3, :3].T @ (p_grasp - T_world_ee[:3, 3]))
+        rec["shake"].append(float(np.linalg.norm(plant.zeta[:3] - hover)))
+        rec["clearance"].append(float(d.min()))
+    series = {key: np.asarray(v) for key, v in rec.items()}
+    error_close = series["grasp_error"][-1] if len(series["t"]) else np.full(3, np.inf)
+    if planned is None or planned.grasp_plan is None:
+        success, reason = False, planned.status if planned is not None else "duration ended before planning"
+    elif plant.t < t_close - 1e-9:
+        success, reason = False, "duration ended before the gripper closed"
+    elif np.any(series["clearance"] < P.link_radius_m):
+        success, reason = False, "a link touched an obstacle"
+    elif not np.all(np.abs(error_close) <= np.asarray(P.tolerance_m)):
+        success, reason = False, "target outside the gripper tolerance"
+    else:
+        success, reason = True, "grasped"
+    execution = _Execution(
+        **series, success=success, reason=reason, error_at_close=error_close, compensation_failures=comp_failures
+    )
+    return execution, planned if planned is not None else _Plan("duration ended before planning")
+
+
+def _start_state(P: GraspScenarioParams) -> np.ndarray:
+    sol = grasp_arm.ik(_gripper_pose_base(*P.start_ee_base))
+    if not sol.valid[P.start_solution]:
+        raise BoundsError(f"start_ee_base {P.start_ee_base}: IK solution {P.start_solution} is not valid")
+    q_start = sol.q[P.start_solution]
+    return np.concatenate([P.hover_world, np.zeros(3), q_start])
+
+
+def simulate(seed: int = 0, duration: float | None = None, no_compensation: bool = False,
+             params: GraspScenarioParams = PARAMS, settings: NSGA2Settings | None = None) -> dict:
+    """One trial; returns the plan, the executions ('compensated', 'uncompensated') and the metrics.
+
+    Both executions start from the same state and see the same wind and camera noise, so they observe the
+    same T_a^b(0); the plan made in the first one is reused by the second.
+    """
+    P = params
+    rig = PitchCameraRig()
+    zeta0 = _start_state(P)
+    T_world_base0 = _translation(zeta0[:3]) @ grasp_octocopter.T_VEHICLE_BASE
+    trial = _draw_trial(seed, P, T_world_base0)
+    wall0 = time.perf_counter()
+    cache: dict[str, _Plan] = {}
+
+    def make_plan(plant: GraspPlant, latest) -> _Plan:
+        if "plan" not in cache:
+            cache["plan"] = _observe_and_plan(trial, plant, latest, zeta0, P, rig, seed, settings or NSGA2Settings())
+        return cache["plan"]
+
+    modes = ("uncompensated",) if no_compensation else ("compensated", "uncompensated")
+    runs = {}
+    for mode in modes:
+        runs[mode], planned = _execute(trial, zeta0, mode == "compensated", P, rig, duration, make_plan)
+    metrics: dict = {"mode": "no_compensation" if no_compensation else "compensation", "plan_status": planned.status}
+    grasp_plan = planned.grasp_plan
+    if grasp_plan is not None:
+        v = grasp_plan.verification
+        metrics.update(
+            plan_time_s=grasp_plan.plan_time_s,
+            f1_s=grasp_plan.t_g,
+            f2_m=grasp_plan.arc_length_m,
+            pareto_size_n=len(grasp_plan.front_F),
+            T_a_s=float(grasp_plan.x[0]),
+            T_b_s=float(grasp_plan.x[1]),
+            min_clearance_m=v.min_clearance_m,
+            limits_respected=v.limits_respected,
+            velocity_ratio=v.velocity_ratio,
+            acceleration_ratio=v.acceleration_ratio,
+        )
+    main = runs[modes[0]]
+    metrics["grasp_success"] = main.success
+    metrics["grasp_result"] = main.reason
+    metrics["grasp_error_m"] = float(np.linalg.norm(main.error_at_close))
+    metrics["executed_min_clearance_m"] = float(main.clearance.min()) if len(main.clearance) else float("nan")
+    metrics["max_shake_m"] = float(main.shake.max()) if len(main.shake) else 0.0
+    if not no_compensation:
+        other = runs["uncompensated"]
+        metrics["grasp_success_no_compensation"] = other.success
+        metrics["grasp_result_no_compensation"] = other.reason
+        metrics["grasp_error_no_compensation_m"] = float(np.linalg.norm(other.error_at_close))
+        metrics["executed_min_clearance_no_compensation_m"] = (
+            float(other.clearance.min()) if len(other.clearance) else float("nan")
+        )
+        metrics["compensation_ik_failures_n"] = main.compensation_failures
+    metrics["wall_time_s"] = time.perf_counter() - wall0
+    return {"plan": grasp_plan, "runs": runs, "metrics": metrics, "obstacles_base": planned.obstacles_base,
+            "params": P}
+
+
+def _plot(sim: dict, path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    grasp_plan: GraspPlan | None = sim["plan"]
+    fig, axes = plt.subplots(2, 3, figsize=(16, 9.5))
+    ax = axes[0, 0]
+    obstacles = sim["obstacles_base"]
+    if obstacles is not None:
+        ax.scatter(obstacles[:, 0], obstacles[:, 1], s=4, c="0.3", label="obstacle points")
+    if grasp_plan is not None:
+        t = np.linspace(0.0, grasp_plan.t_g, 300)
+        theta, omega, alpha = grasp_plan.joint_trajectory(t)
+        chain = grasp_arm.planar_points(theta[:3].T)
+        for k in range(0, len(t), 30):
+            ax.plot(chain[k, :, 0], chain[k, :, 1], "-", color=plt.cm.viridis(k / len(t)), lw=1.2)
+        ax.plot(chain[:, -1, 0], chain[:, -1, 1], "r-", lw=2, label="planned end-effector path")
+        d = sim["params"].d_safe_m
+        ax.scatter(obstacles[:, 0], obstacles[:, 1], s=(d * 900) ** 2 / 4, facecolors="none", edgecolors="0.85",
+                   lw=0.4, zorder=0)
+        names = ("joint 1", "joint 2", "joint 3", "joint 4")
+        for j in range(4):
+            axes[0, 1].plot(t, theta[j], label=names[j])
+            axes[0, 2].plot(t, omega[j], label=names[j])
+            axes[1, 0].plot(t, alpha[j], label=names[j])
+        lim = grasp_plan.problem.limits
+        for a, bound, title, unit in ((axes[0, 2], lim.velocity[0], "joint velocity", "rad/s"),
+                                      (axes[1, 0], lim.acceleration[0], "joint acceleration", "rad/s^2")):
+            a.axhline(bound, color="k", ls=":")
+            a.axhline(-bound, color="k", ls=":")
+            a.set_title(f"(planned) {title}")
+            a.set_ylabel(unit)
+        axes[0, 1].set_title("(planned) joint angle")
+        axes[0, 1].set_ylabel("rad")
+        for a in (axes[0, 1], axes[0, 2], axes[1, 0]):
+            a.set_xlabel("t (s)")
+            a.legend(fontsize=7)
+            a.grid(alpha=0.3)
+        F = grasp_plan.front_F
+        axes[1, 1].plot(F[:, 0], F[:, 1], "o", ms=4, label="Pareto front")
+        axes[1, 1].plot(F[grasp_plan.chosen, 0], F[grasp_plan.chosen, 1], "r*", ms=14, label="chosen")
+        axes[1, 1].set_xlabel("f1 = t_g (s)")
+        axes[1, 1].set_ylabel("f2 = end-effector arc length (m)")
+        axes[1, 1].set_title(f"NSGA-II front, planned in {grasp_plan.plan_time_s:.2f} s")
+        axes[1, 1].legend(fontsize=8)
+        axes[1, 1].grid(alpha=0.3)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x0 (m)")
+    ax.set_ylabel("y0 (m)")
+    ax.set_title("arm plane: planned path and obstacle cloud (rings: d_safe)")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3)
+    a = axes[1, 2]
+    for mode, run in sim["runs"].items():
+        if len(run.t):
+            a.plot(run.t, np.linalg.norm(run.grasp_error, axis=1), label=f"grasp error, {mode} ({run.reason})")
+            a.plot(run.t, run.shake, ":", label=f"vehicle shake, {mode}")
+    a.set_xlabel("t (s)")
+    a.set_ylabel("m")
+    a.set_title("execution under disturbance")
+    a.legend(fontsize=7)
+    a.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+@register(
+    "grasp",
+    "seed 001: NSGA-II two-stage quintic plan around two obstacles, grasp under wind with visual compensation",
+    options={"no-compensation": "execute the plan without the visual trajectory compensation (eq 20-22)"},
+)
+def run(seed: int = 0, duration: float | None = None, no_compensation: bool = False) -> ScenarioResult:
+    """One randomized trial of the grasp (seed selects target pose, obstacles, wind, drift, noise)."""
+    sim = simulate(seed=seed, duration=duration, no_compensation=no_compensation)
+    main = sim["runs"]["uncompensated" if no_compensation else "compensated"]
+    series = {"t": main.t, "q": main.q, "grasp_error": main.grasp_error, "shake": main.shake}
+    return ScenarioResult("grasp", sim["metrics"], series, plot=lambda path: _plot(sim, path))
