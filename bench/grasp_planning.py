@@ -66,7 +66,8 @@ def run(build_dir: str | Path = "build/dev", repeats: int = 7) -> dict:
     q_start = grasp_arm.ik(_gripper(*PARAMS.start_ee_base)).q[PARAMS.start_solution, :3]
     q_goal = grasp_arm.ik(_gripper(*PARAMS.target_ee_base)).q[1, :3]
     moved = grasp_arm.ik(_gripper(PARAMS.target_ee_base[0] + 0.015, PARAMS.target_ee_base[1] - 0.01)).q[1, :3]
-    obstacles = np.vstack([box_points(np.array(c), np.array(s), PARAMS.obstacle_spacing_m) for c, s in PARAMS.obstacles])
+    spacing = PARAMS.obstacle_spacing_m
+    obstacles = np.vstack([box_points(np.array(c), np.array(s), spacing) for c, s in PARAMS.obstacles])
     problem = GraspPlanningProblem(q_start, q_goal, obstacles, PARAMS.d_safe_m)
     settings = NSGA2Settings()
     first = plan(problem, settings, seed=0, progress=False)  # warm-up

@@ -108,6 +108,18 @@ def test_compensator_moves_the_joints_by_the_in_plane_shift_and_keeps_the_branch
     np.testing.assert_array_equal(q, q_plan)
 
 
+def test_compensator_never_turns_a_joint_around_its_limit():
+    q_plan = np.array([-2.58, 1.21, 3.0, 0.0])  # joint 3 near its +3.04 limit
+    T_b_a0 = T_VB @ grasp_arm.ee_pose(q_plan)
+    comp = TrajectoryCompensator(T_b_a0)
+    # a correction that needs joint 3 at 3.3 rad: IK returns 3.3 - 2 pi, inside the limits but the other way round
+    T_now = T_VB @ grasp_arm.ee_pose(np.array([-2.58, 1.21, 3.3, 0.0]))
+    assert grasp_arm.ik(grasp_arm.ee_pose(np.array([-2.58, 1.21, 3.3, 0.0]))).valid.any()
+    q, ok = comp.joint_targets(T_now, q_plan)
+    assert not ok
+    np.testing.assert_array_equal(q, q_plan)
+
+
 def test_time_differential_filter_is_eq_23():
     f = TimeDifferentialFilter(2, T1=0.2)
     f.command(1.0, theta_et=np.array([1.0, -1.0]), theta_st=np.array([0.0, 0.0]))

@@ -150,7 +150,7 @@ class TwoStageQuintic:
             Tk = np.cumprod(np.broadcast_to(T[..., None, None], T.shape + (1, 6)), axis=-1) / T[..., None, None]
             Cs = C * Tk  # c_k T^k, (..., m, 6)
             inv_T = 1.0 / T[..., None, None]
-            out[0].append((Cs @ pos[:, first:]))
+            out[0].append(Cs @ pos[:, first:])
             out[1].append((Cs @ vel[:, first:]) * inv_T)
             out[2].append((Cs @ acc[:, first:]) * inv_T * inv_T)
             out_t.append(np.asarray(offset)[..., None] + T[..., None] * s[first:])

@@ -218,7 +218,7 @@ def _observe_and_plan(trial: _Trial, plant: GraspPlant, latest, zeta0: np.ndarra
     q_start = zeta0[6:]
     if not usable.any():
         return _Plan("grasp pose unreachable", T_vehicle_target_0=T_vehicle_target_0, obstacles_base=obstacles_base)
-    step = np.where(usable, np.abs(grasp_arm.wrap(sol.q - q_start)).max(axis=-1), np.inf)
+    step = np.where(usable, np.abs(sol.q - q_start).max(axis=-1), np.inf)  # servos do not wrap
     q_goal = sol.q[int(np.argmin(step))]
     problem = GraspPlanningProblem(q_start[:3], q_goal[:3], obstacles_base, P.d_safe_m)
     result = plan(problem, settings, seed=seed, q4_start=float(q_start[3]), q4_goal=float(q_goal[3]))
@@ -392,12 +392,21 @@ def _plot(sim: dict, path: str) -> None:
         for k in range(0, len(t), 30):
             ax.plot(chain[k, :, 0], chain[k, :, 1], "-", color=plt.cm.viridis(k / len(t)), lw=1.2)
         ax.plot(chain[:, -1, 0], chain[:, -1, 1], "r-", lw=2, label="planned end-effector path")
-        d = sim["params"].d_safe_m
-        ax.scatter(obstacles[:, 0], obstacles[:, 1], s=(d * 900) ** 2 / 4, facecolors="none", edgecolors="0.85",
-                   lw=0.4, zorder=0)
+        # the safety distance around the cloud, as seen by the arm's plane (points off the plane count less)
+        lo, hi = obstacles[:, :2].min(axis=0) - 0.1, obstacles[:, :2].max(axis=0) + 0.1
+        gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 160), np.linspace(lo[1], hi[1], 160))
+        dots = np.stack([gx, gy], axis=-1)[..., None, :].repeat(2, axis=-2)  # zero-length "links"
+        field = PlanarLinkClearance.from_points(obstacles).link_clearance(dots)
+        d_safe = sim["params"].d_safe_m
+        ax.contour(gx, gy, field, levels=[d_safe], colors="0.5", linestyles="--", linewidths=0.8)
+        ax.plot([], [], "--", color="0.5", lw=0.8, label=f"d_safe = {d_safe:.2f} m")
         names = ("joint 1", "joint 2", "joint 3", "joint 4")
+        executed = sim["runs"].get("compensated", sim["runs"]["uncompensated"])
+        t_exec = sim["params"].observe_s + sim["params"].planning_budget_s
+        moving = executed.t >= t_exec
         for j in range(4):
-            axes[0, 1].plot(t, theta[j], label=names[j])
+            line = axes[0, 1].plot(t, theta[j], label=names[j])[0]
+            axes[0, 1].plot(executed.t[moving] - t_exec, executed.q[moving, j], "--", color=line.get_color(), lw=0.9)
             axes[0, 2].plot(t, omega[j], label=names[j])
             axes[1, 0].plot(t, alpha[j], label=names[j])
         lim = grasp_plan.problem.limits
@@ -407,7 +416,7 @@ def _plot(sim: dict, path: str) -> None:
             a.axhline(-bound, color="k", ls=":")
             a.set_title(f"(planned) {title}")
             a.set_ylabel(unit)
-        axes[0, 1].set_title("(planned) joint angle")
+        axes[0, 1].set_title("joint angle: planned (solid), servo readings under compensation (dashed)")
         axes[0, 1].set_ylabel("rad")
         for a in (axes[0, 1], axes[0, 2], axes[1, 0]):
             a.set_xlabel("t (s)")
@@ -424,7 +433,7 @@ def _plot(sim: dict, path: str) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x0 (m)")
     ax.set_ylabel("y0 (m)")
-    ax.set_title("arm plane: planned path and obstacle cloud (rings: d_safe)")
+    ax.set_title("arm plane: planned path and obstacle cloud")
     ax.legend(fontsize=7, loc="upper left")
     ax.grid(alpha=0.3)
     a = axes[1, 2]

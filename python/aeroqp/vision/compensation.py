@@ -37,9 +37,11 @@ class TrajectoryCompensator:
     T_vehicle_target_0: the observation the plan was made for (4, 4). The arm cannot leave its plane, so the
     compensated pose is projected onto the poses it can take (:func:`aeroqp.models.grasp_arm.project_to_plane`);
     the out-of-plane part is left to the yaw tracking of eq 18. Of the two inverse-kinematics solutions the
-    one nearest the planned angles is used; when it is not valid, or lies on the other elbow branch (q2 of
-    the other sign, farther than ``branch_band_rad`` from the stretched arm where the branches meet), the
-    planned angles are kept: a compensation never swings the elbow through.
+    one nearest the planned angles (joint-space distance without wrapping: a servo cannot turn through its
+    limits) is used; when it is not valid, lies on the other elbow branch (q2 of the other sign, farther
+    than ``branch_band_rad`` from the stretched arm where the branches meet) or moves a joint by more than
+    ``max_correction_rad`` (no centimetre-level disturbance asks for that; chosen), the planned angles are
+    kept: a compensation never swings the elbow through or turns a joint around.
     """
 
     T_vehicle_target_0: np.ndarray
@@ -47,6 +49,7 @@ class TrajectoryCompensator:
     lower: np.ndarray = field(default_factory=lambda: grasp_octocopter.JOINT_LOWER.copy())
     upper: np.ndarray = field(default_factory=lambda: grasp_octocopter.JOINT_UPPER.copy())
     branch_band_rad: float = 0.1
+    max_correction_rad: float = 1.5
 
     def joint_targets(self, T_vehicle_target_now: np.ndarray, q_planned: np.ndarray) -> tuple[np.ndarray, bool]:
         """Compensated joint angles (4,) for the planned angles q_planned (4,), and whether they were found
@@ -56,9 +59,10 @@ class TrajectoryCompensator:
         T_vehicle_er = compensated_ee_pose(T_vehicle_target_now, self.T_vehicle_target_0, T_vehicle_ee)
         T_base_er = grasp_arm.project_to_plane(invert_pose(self.T_vehicle_base) @ T_vehicle_er)
         sol = grasp_arm.ik(T_base_er, self.lower, self.upper)
-        k = int(np.argmin(np.abs(grasp_arm.wrap(sol.q - q_planned)).max(axis=-1)))
+        step = np.abs(sol.q - q_planned).max(axis=-1)  # joints do not wrap: no 2 pi shortcut
+        k = int(np.argmin(step))
         q2, q2_planned = sol.q[k, 1], q_planned[1]
         same_branch = np.sign(q2) == np.sign(q2_planned) or min(abs(q2), abs(q2_planned)) < self.branch_band_rad
-        if not (sol.valid[k] and same_branch):
+        if not (sol.valid[k] and same_branch and step[k] <= self.max_correction_rad):
             return q_planned.copy(), False
         return sol.q[k], True
