@@ -82,5 +82,12 @@ check: dev
 	ctest --test-dir build/dev --output-on-failure -j$(JOBS)
 	PYTHONPATH=python $(VENV)/bin/pytest -q
 
+# Fuzz campaign (not part of `make test`, takes minutes): >= FUZZ_CALLS atheris calls into the bindings, then
+# tests/robustness under the hypothesis "fuzz" profile; report in out/fuzz/report.md and report.json.
+FUZZ_CALLS ?= 1000000
+fuzz: venv
+	$(PIP_INSTALL) -q ".[test,fuzz]"
+	$(VPY) bench/fuzz/run.py --calls $(FUZZ_CALLS) --out $(OUT)/fuzz
+
 clean:
 	rm -rf build $(OUT) python/aeroqp/_core*.so

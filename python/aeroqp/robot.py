@@ -31,12 +31,20 @@ ExtraFrames = Mapping[str, tuple[str, np.ndarray]]
 """Extra named frames: ``{name: (parent_frame_name, T_parent_frame (4 x 4))}``."""
 
 
+def _asarray(value, name: str) -> np.ndarray:
+    """np.asarray(value); ShapeError naming ``name`` for what NumPy cannot make an array of (ragged lists)."""
+    try:
+        return np.asarray(value)
+    except (ValueError, TypeError) as exc:
+        raise ShapeError(f"{name}: expected a real numeric array ({exc})") from exc
+
+
 def as_float_array(value, name: str, shape: tuple[int, ...], *, allow_inf: bool = False) -> np.ndarray:
     """``value`` as a float64 array of ``shape``; ShapeError / NonFiniteError naming ``name``.
 
     NaN always raises; +-Inf raises unless ``allow_inf`` (limits may be infinite).
     """
-    arr = np.asarray(value)
+    arr = _asarray(value, name)
     if arr.dtype == object or not (
         np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)
     ):
@@ -255,7 +263,7 @@ class VehicleManipulator:
         ``T_vehicle_base``), ``link1`` .. ``linkN`` and ``ee_frame`` = ``linkN @ T_flange_ee``.
         ``lower``, ``upper`` (rad or m) and ``velocity_limit`` (rad/s or m/s) have one value per row.
         """
-        dh = np.asarray(dh)
+        dh = _asarray(dh, "dh")
         if dh.ndim != 2 or dh.shape[1] != 4:
             raise ShapeError(f"dh: expected shape (n, 4), got {dh.shape}")
         n = dh.shape[0]

@@ -123,16 +123,18 @@ def test_core_frame_index(name, frame):
 
 
 def test_finite_zeta_that_overflows_is_refused():
-    """Regression (fuzz finding): a finite zeta whose forward kinematics overflows (prismatic travel near
-    DBL_MAX) used to return Inf poses and NaN Jacobians; it now raises NonFiniteError naming zeta."""
+    """Regression (fuzz findings): a finite zeta whose forward kinematics overflows (prismatic travel near
+    DBL_MAX) returned Inf poses and NaN Jacobians, and a DH table with lengths near DBL_MAX gave finite
+    poses but Inf Jacobian entries; both now raise NonFiniteError (positions beyond 1e300 m)."""
     from aeroqp import VehicleManipulator
 
     robot = VehicleManipulator.from_dh(np.zeros((2, 4)), joint_types=["P", "P"])
     zeta = np.array([0.0, 0.0, 1.7e308, 0.0, 0.0, 0.0, 1.7e308, 1.7e308])
-    for call in (robot.ee_pose, robot.jacobian, robot.jacobian_body_twist):
-        with pytest.raises(NonFiniteError, match="zeta: forward kinematics overflows"):
+    huge_arm = VehicleManipulator.from_dh(np.array([[1.7e308, 0.0, 0.0, 0.0], [1.7e308, 0.0, 0.0, 0.0]]))
+    for call in (robot.ee_pose, robot.jacobian, robot.jacobian_body_twist, huge_arm.jacobian):
+        with pytest.raises(NonFiniteError, match="zeta: forward kinematics out of range"):
             call(zeta)
-    assert_finite(robot.jacobian(np.r_[zeta[:6], 1e300, 1e300]))
+    assert_finite(robot.jacobian(np.r_[0.0, 0.0, 1e299, zeta[3:6], 1e299, 1e299]))
 
 
 @pytest.mark.parametrize("bad", [np.zeros(10, dtype=complex), np.ones(10, dtype=bool), np.zeros(10, dtype=object)])
@@ -146,3 +148,17 @@ def test_core_rejects_non_real_inputs(bad):
         _core.split_columns(
             robot.core_model, np.zeros((6, 10), dtype=complex), np.zeros((6, 8), order="F"), np.zeros((6, 2), order="F")
         )
+
+
+def test_ragged_sequences_are_shape_errors():
+    """Regression (fuzz finding): a ragged nested list as zeta or as a DH table raised NumPy's untyped
+    ValueError ("inhomogeneous shape"); ShapeError naming the argument now."""
+    from aeroqp import VehicleManipulator
+
+    robot = ROBOTS["girona500"]
+    with pytest.raises(ShapeError, match="zeta"):
+        robot.jacobian([1.0, [2.0]])
+    with pytest.raises(ShapeError, match="zeta"):
+        _core.forward_kinematics(robot.core_model, robot.core_data, [1.0, [2.0]])
+    with pytest.raises(ShapeError, match="dh"):
+        VehicleManipulator.from_dh([[0.1, 0.0, 0.0, 0.0], [0.2]])

@@ -22,6 +22,16 @@ void require_sized(const Model& model, const Data& data) {
   }
 }
 
+/// |position| bound (m): differences and unit-axis cross products of such positions stay far from DBL_MAX.
+constexpr double kMaxPosition = 1e300;
+
+void require_position(const Eigen::Vector3d& p, const char* what) {
+  if (!(p.cwiseAbs().maxCoeff() <= kMaxPosition)) {  // also false for NaN
+    throw NonFiniteError(std::string("zeta: forward kinematics out of range (a ") + what +
+                         " position beyond 1e300 m: zeta or the model's placements are too large)");
+  }
+}
+
 }  // namespace
 
 void update(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& zeta) {
@@ -53,18 +63,11 @@ void update(const Model& model, Data& data, const Eigen::Ref<const Eigen::Vector
     const Transform& T_world_parent = j < 0 ? data.T_world_vehicle : data.T_world_joint[j];
     data.T_world_frame[f] = T_world_parent * model.frame_placement(f);
   }
-  // A finite but huge zeta (e.g. prismatic travel near DBL_MAX) can overflow a position to Inf, and the
-  // Jacobians would then hold NaN (Inf x 0): refuse such a configuration instead of returning it.
-  for (const Transform& T : data.T_world_joint) {
-    if (!T.p.allFinite()) {
-      throw NonFiniteError("zeta: forward kinematics overflows (a joint position is not finite)");
-    }
-  }
-  for (const Transform& T : data.T_world_frame) {
-    if (!T.p.allFinite()) {
-      throw NonFiniteError("zeta: forward kinematics overflows (a frame position is not finite)");
-    }
-  }
+  // A finite but huge zeta or model placement (e.g. prismatic travel near DBL_MAX) can overflow a position
+  // to Inf, or a Jacobian column (cross products of position differences) even when positions stay finite:
+  // positions are bounded by kMaxPosition so that every Jacobian entry is finite.
+  for (const Transform& T : data.T_world_joint) require_position(T.p, "joint");
+  for (const Transform& T : data.T_world_frame) require_position(T.p, "frame");
 }
 
 namespace {

@@ -1,0 +1,34 @@
+"""Smoke test of the fuzz campaign (bench/fuzz): a short atheris run decodes inputs into every target,
+counts the calls and finds nothing. Skipped where atheris is not installed (it is in the `fuzz` extra)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_short_campaign(tmp_path):
+    pytest.importorskip("atheris")
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p)  # the aeroqp this suite imports
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "bench/fuzz/run.py"), "--calls", "5000", "--no-hypothesis", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    report = json.loads((tmp_path / "report.json").read_text())["atheris"]
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert report["calls"] >= 5000 and report["findings"] == []
+    assert {"VehicleManipulator.from_dh", "_core.frame_jacobian", "_core.chain_from_string"} <= set(
+        report["calls_by_api"]
+    )
+    assert (tmp_path / "report.md").read_text().startswith("# aeroqp fuzz campaign")
