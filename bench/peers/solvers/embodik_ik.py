@@ -1,8 +1,8 @@
 """EmbodiK (strict-priority velocity IK, C++ core over its own Pinocchio): EE > yaw > posture, hard limits.
 
-Per step: ``RobotModel.update_configuration`` (forward kinematics), the EE target pose, and
-``KinematicsSolver.solve_velocity`` with position and velocity limits applied as hard bounds (acceleration
-limits off, as for every solver here). A task's ``weight`` is EmbodiK's gain: task velocity = weight * error.
+Per step: the EE target pose and ``KinematicsSolver.solve_velocity(q)``, which runs EmbodiK's forward
+kinematics at q itself, with position and velocity limits applied as hard bounds (acceleration limits off,
+as for every solver here). A task's ``weight`` is EmbodiK's gain: task velocity = weight * error.
 The EE task runs in EmbodiK's MIN_ERROR mode (least-squares best effort when the limits make it unreachable,
 like the other strict solvers) rather than its default SCALE mode (which shrinks the whole task velocity).
 """
@@ -44,7 +44,6 @@ class EmbodikIK:
         self.posture.weight = GAIN_POSTURE_PER_S
 
     def step(self, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarray:
-        self.model.update_configuration(q)
         self.ee.set_target_pose(T_world_target[:3, 3], T_world_target[:3, :3])
         result = self.solver.solve_velocity(q)
         if result.status != embodik.SolverStatus.SUCCESS:
