@@ -31,8 +31,7 @@ def _time_us(fn: Callable[[], object], calls: int, warmup: int) -> dict[str, flo
         t0 = time.perf_counter_ns()
         fn()
         samples[i] = (time.perf_counter_ns() - t0) / 1e3
-    return {"median_us": float(np.median(samples)), "p99_us": float(np.percentile(samples, 99)),
-            "calls": calls}
+    return {"median_us": float(np.median(samples)), "p99_us": float(np.percentile(samples, 99)), "calls": calls}
 
 
 def run(build_dir: str | Path = "build/dev") -> dict:

@@ -24,10 +24,10 @@ Tasks (strict solvers: one level each, in this order; weighted solvers: the cost
 
 from __future__ import annotations
 
-import os
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -138,7 +138,6 @@ class Problem:
     vmax: np.ndarray
     dt: float = DT_S
     steps: int = STEPS
-    _files: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def n(self) -> int:
@@ -165,19 +164,21 @@ class Problem:
     def mjcf_text(self) -> str:
         return peer_mjcf(self.chain, self.lower, self.upper)
 
+    @cached_property
     def urdf_path(self) -> str:
-        """:attr:`urdf_text` written once to a temporary file (PlaCo and EmbodiK load files)."""
-        if "urdf" not in self._files:
-            fd, path = tempfile.mkstemp(prefix=f"peers_{self.robot}_{self.case}_", suffix=".urdf")
-            with os.fdopen(fd, "w") as f:
-                f.write(self.urdf_text)
-            self._files["urdf"] = path
-        return self._files["urdf"]
+        """:attr:`urdf_text` written to ``<tmp>/aeroqp-peers/<robot>_<case>.urdf`` (PlaCo and EmbodiK load files)."""
+        path = Path(tempfile.gettempdir()) / "aeroqp-peers" / f"{self.robot}_{self.case}.urdf"
+        path.parent.mkdir(exist_ok=True)
+        path.write_text(self.urdf_text)
+        return str(path)
+
+    @cached_property
+    def _reference_data(self) -> pin.Data:
+        return self.reference.createData()
 
     def ee_pose(self, q: np.ndarray) -> np.ndarray:
         """T_world_ee (4 x 4) at peer configuration ``q`` (n,), from the reference Pinocchio model."""
-        model = self.reference
-        data = self._files.setdefault("data", model.createData())
+        model, data = self.reference, self._reference_data
         pin.framesForwardKinematics(model, data, np.asarray(q, dtype=float))
         return data.oMf[model.getFrameId("ee")].homogeneous
 

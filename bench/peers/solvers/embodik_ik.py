@@ -20,7 +20,7 @@ class EmbodikIK:
     """One ``solve_velocity`` per step."""
 
     def __init__(self, problem: Problem) -> None:
-        self.model = embodik.RobotModel(problem.urdf_path(), False)
+        self.model = embodik.RobotModel(problem.urdf_path, False)
         names = list(self.model.get_joint_names())
         if names != list(problem.joint_names):
             raise SolverUnavailable(f"embodik orders the joints {names}, expected {list(problem.joint_names)}")

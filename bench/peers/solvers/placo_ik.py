@@ -25,7 +25,7 @@ class PlacoIK:
 
     def __init__(self, problem: Problem) -> None:
         self.dt = problem.dt
-        self.robot = placo.RobotWrapper(problem.urdf_path(), 0)
+        self.robot = placo.RobotWrapper(problem.urdf_path, 0)
         names = list(self.robot.joint_names())
         if names != list(problem.joint_names):
             raise SolverUnavailable(f"placo orders the joints {names}, expected {list(problem.joint_names)}")
