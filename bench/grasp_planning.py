@@ -27,8 +27,7 @@ def _gripper(x: float, y: float) -> np.ndarray:
 
 def _stats(samples: list[float]) -> dict[str, float]:
     a = np.asarray(samples)
-    return {"median": float(np.median(a)), "p99": float(np.percentile(a, 99)), "min": float(a.min()),
-            "runs": len(a)}
+    return {"median": float(np.median(a)), "p99": float(np.percentile(a, 99)), "min": float(a.min()), "runs": len(a)}
 
 
 def _pymoo_overhead(settings: NSGA2Settings, repeats: int) -> dict[str, float]:
@@ -48,8 +47,12 @@ def _pymoo_overhead(settings: NSGA2Settings, repeats: int) -> dict[str, float]:
 
     times = []
     for seed in range(repeats):
-        algorithm = NSGA2(pop_size=settings.pop_size, crossover=SBX(prob=settings.sbx_prob, eta=settings.sbx_eta),
-                          mutation=PM(prob=settings.pm_prob, eta=settings.pm_eta), eliminate_duplicates=True)
+        algorithm = NSGA2(
+            pop_size=settings.pop_size,
+            crossover=SBX(prob=settings.sbx_prob, eta=settings.sbx_eta),
+            mutation=PM(prob=settings.pm_prob, eta=settings.pm_eta),
+            eliminate_duplicates=True,
+        )
         t0 = time.perf_counter()
         minimize(Trivial(), algorithm, ("n_gen", settings.generations), seed=seed, verbose=False)
         times.append(time.perf_counter() - t0)
@@ -92,9 +95,15 @@ def run(build_dir: str | Path = "build/dev", repeats: int = 7) -> dict:
     q = np.array([(a, b) for a, b, _ in quality])
     return {
         "unit": "seconds (evaluation: milliseconds)",
-        "settings": {"pop_size": settings.pop_size, "generations": settings.generations,
-                     "warm_generations": settings.warm_generations, "sbx_eta": settings.sbx_eta,
-                     "sbx_prob": settings.sbx_prob, "pm_eta": settings.pm_eta, "pm_prob": settings.pm_prob},
+        "settings": {
+            "pop_size": settings.pop_size,
+            "generations": settings.generations,
+            "warm_generations": settings.warm_generations,
+            "sbx_eta": settings.sbx_eta,
+            "sbx_prob": settings.sbx_prob,
+            "pm_eta": settings.pm_eta,
+            "pm_prob": settings.pm_prob,
+        },
         "pymoo_import_s": import_s,
         "plan_s": _stats(cold),
         "warm_replan_s": _stats(warm),

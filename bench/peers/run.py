@@ -114,6 +114,8 @@ def _one_run(problem, name, factory, warmup: int) -> dict:
         solver = factory(problem)
     except SolverUnavailable as exc:
         return {**row, "status": "skipped", "reason": str(exc)}
+    except Exception as exc:  # a broken peer cannot set up: skip it, keep the run going
+        return {**row, "status": "skipped", "reason": f"set-up failed: {type(exc).__name__}: {exc}"}
     try:
         trace = run_closed_loop(problem, solver)
     except Exception as exc:  # a peer failing mid-run is a result, not a crash of the benchmark

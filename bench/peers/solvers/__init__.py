@@ -11,6 +11,7 @@ from ..harness import Solver, SolverUnavailable
 from ..problem import Problem
 
 SOLVERS: dict[str, tuple[str, dict[str, str]]] = {
+    "aeroqp": ("aeroqp_ik", {}),
     "daqp-hier": ("daqp_hier", {}),
     "embodik": ("embodik_ik", {}),
     "placo": ("placo_ik", {}),
@@ -19,7 +20,7 @@ SOLVERS: dict[str, tuple[str, dict[str, str]]] = {
     "pink-proxqp": ("pink_ik", {"qp": "proxqp"}),
     "mink-daqp": ("mink_ik", {"qp": "daqp"}),
 }
-"""Benchmark name -> (adapter module, keyword options of its ``make``). Ratios refer to "aeroqp"."""
+"""Benchmark name -> (adapter module, keyword options of its ``make``). aeroqp first: the ratios refer to it."""
 
 STRICT: frozenset[str] = frozenset({"aeroqp", "daqp-hier", "embodik"})
 """Strict-priority solvers (4 levels); the others are weighted (costs + hard limits)."""
