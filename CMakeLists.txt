@@ -59,7 +59,7 @@ if(AEROQP_BUILD_PYTHON)
   pybind11_add_module(_core ${AEROQP_BINDINGS})
   target_link_libraries(_core PRIVATE aeroqp_core)
   if(SKBUILD)
-    install(TARGETS _core LIBRARY DESTINATION .)
+    install(TARGETS _core LIBRARY DESTINATION . COMPONENT python)
   endif()
   if(AEROQP_MODULE_DIR)
     set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${AEROQP_MODULE_DIR}")
@@ -91,21 +91,21 @@ if(AEROQP_BUILD_BENCH)
 endif()
 
 # ---- installed CMake package: find_package(aeroqp) -> aeroqp::core -------------------------------
-if(NOT SKBUILD)
-  include(GNUInstallDirs)
-  include(CMakePackageConfigHelpers)
-  install(TARGETS aeroqp_core EXPORT aeroqpTargets
-    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(DIRECTORY cpp/include/aeroqp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(EXPORT aeroqpTargets NAMESPACE aeroqp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aeroqp)
-  configure_package_config_file(cmake/aeroqpConfig.cmake.in
-    "${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfig.cmake"
-    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aeroqp)
-  write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfigVersion.cmake"
-    COMPATIBILITY SameMajorVersion)
-  install(FILES "${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfig.cmake"
-    "${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfigVersion.cmake"
-    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aeroqp)
-endif()
+# Component "cpp": `cmake --install <build> --component cpp --prefix <prefix>`. The Python wheel installs
+# only the "python" component (pyproject.toml), so the same build tree serves both.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS aeroqp_core EXPORT aeroqpTargets COMPONENT cpp
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY cpp/include/aeroqp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT cpp)
+install(EXPORT aeroqpTargets NAMESPACE aeroqp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aeroqp COMPONENT cpp)
+configure_package_config_file(cmake/aeroqpConfig.cmake.in
+  "${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aeroqp)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfigVersion.cmake"
+  COMPATIBILITY SameMajorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfig.cmake"
+  "${CMAKE_CURRENT_BINARY_DIR}/aeroqpConfigVersion.cmake"
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aeroqp COMPONENT cpp)
