@@ -25,9 +25,17 @@ const Model& as_model(const py::object& obj) {
 
 int as_frame(const Model& model, const py::object& frame) {
   if (py::isinstance<py::str>(frame)) return model.frame_id(frame.cast<std::string>());
-  const int f = frame.cast<int>();
-  model.require_frame(f, "frame");
-  return f;
+  if (!py::isinstance<py::int_>(frame)) {
+    throw UnknownNameError("frame: expected a frame name or index, got " +
+                           py::str(py::type::of(frame).attr("__name__")).cast<std::string>());
+  }
+  int overflow = 0;
+  const long long index = PyLong_AsLongLongAndOverflow(frame.ptr(), &overflow);
+  if (overflow != 0 || index < 0 || index >= model.n_frames()) {
+    throw UnknownNameError("frame: index " + py::str(frame).cast<std::string>() + " outside [0, " +
+                           std::to_string(model.n_frames()) + ")");
+  }
+  return static_cast<int>(index);
 }
 
 template <class T>

@@ -53,6 +53,10 @@ void Task::set_bounds(const Eigen::Ref<const Eigen::VectorXd>& lower, const Eige
     if (lower[i] > upper[i]) {
       throw BoundsError("lower / upper: row " + std::to_string(i) + " of task '" + name_ + "' has lower > upper");
     }
+    if (lower[i] == std::numeric_limits<double>::infinity() || upper[i] == -std::numeric_limits<double>::infinity()) {
+      throw BoundsError("lower / upper: row " + std::to_string(i) + " of task '" + name_ +
+                        "' has lower = +inf or upper = -inf (no feasible value)");
+    }
   }
   lower_ = lower;
   upper_ = upper;
@@ -70,6 +74,30 @@ void Task::update(const Data& data) {
       velocity_lower_[i] = std::isinf(lower_[i]) ? lower_[i] : gain_ * (lower_[i] - value_[i]) - drift_[i];
       velocity_upper_[i] = std::isinf(upper_[i]) ? upper_[i] : gain_ * (upper_[i] - value_[i]) - drift_[i];
     }
+  }
+  require_finite_rows();
+}
+
+void Task::require_finite_rows() const {
+  // Finite but huge inputs (targets, references, feed-forwards, radii near DBL_MAX) can overflow; a solver
+  // must never receive such rows. Bounds may be infinite (an unbounded side), but not NaN nor the wrong
+  // infinity (lower = +inf or upper = -inf leaves no feasible velocity).
+  const char* bad = nullptr;
+  if (!value_.allFinite()) bad = "value";
+  else if (!J_.allFinite()) bad = "Jacobian";
+  else if (!drift_.allFinite()) bad = "drift";
+  else if (kind_ == TaskKind::Equality && !(error_.allFinite() && target_velocity_.allFinite())) bad = "error";
+  else if (kind_ == TaskKind::Inequality) {
+    for (int i = 0; i < rows_; ++i) {
+      if (!(velocity_lower_[i] < std::numeric_limits<double>::infinity()) ||
+          !(velocity_upper_[i] > -std::numeric_limits<double>::infinity())) {
+        bad = "velocity bounds";
+      }
+    }
+  }
+  if (bad != nullptr) {
+    throw NonFiniteError("data: task '" + name_ + "' is not finite at this configuration (its " + bad +
+                         " overflowed: a target, reference, feed-forward or parameter too large?)");
   }
 }
 

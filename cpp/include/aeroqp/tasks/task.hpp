@@ -72,6 +72,9 @@ class Task {
   Eigen::VectorXd error_, lower_, upper_, drift_, feedforward_;
 
  private:
+  /// NonFiniteError naming `data` when an update overflowed (value, Jacobian, drift, velocity rows).
+  void require_finite_rows() const;
+
   std::string name_;
   TaskKind kind_;
   int rows_;
