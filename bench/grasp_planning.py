@@ -2,7 +2,7 @@
 
 Goals (issue 6): a plan <= 1.0 s, a warm re-plan <= 0.2 s. Wall times in seconds (median and p99 after one
 warm-up plan); the population evaluation in milliseconds; pymoo's own overhead measured on a trivial problem
-with the same settings. The scene is the ``grasp`` scenario's nominal one.
+with the same settings (the planner's: no duplicate elimination). The scene is the ``grasp`` scenario's nominal one.
 
 usage: python bench/grasp_planning.py [--json out.json] [--repeats N]
 """
@@ -19,10 +19,6 @@ import numpy as np
 from aeroqp.models import grasp_arm
 from aeroqp.planning.grasp_planner import N_VAR, GraspPlanningProblem, NSGA2Settings, initial_population, plan
 from aeroqp.scenarios.grasp import PARAMS, box_points
-
-
-def _gripper(x: float, y: float) -> np.ndarray:
-    return np.array([[0.0, 0.0, 1.0, x], [1.0, 0.0, 0.0, y], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
 def _stats(samples: list[float]) -> dict[str, float]:
@@ -51,7 +47,7 @@ def _pymoo_overhead(settings: NSGA2Settings, repeats: int) -> dict[str, float]:
             pop_size=settings.pop_size,
             crossover=SBX(prob=settings.sbx_prob, eta=settings.sbx_eta),
             mutation=PM(prob=settings.pm_prob, eta=settings.pm_eta),
-            eliminate_duplicates=True,
+            eliminate_duplicates=False,
         )
         t0 = time.perf_counter()
         minimize(Trivial(), algorithm, ("n_gen", settings.generations), seed=seed, verbose=False)
@@ -66,9 +62,9 @@ def run(build_dir: str | Path = "build/dev", repeats: int = 7) -> dict:
     import pymoo.algorithms.moo.nsga2  # noqa: F401  (one-time import cost, reported apart)
 
     import_s = time.perf_counter() - t0
-    q_start = grasp_arm.ik(_gripper(*PARAMS.start_ee_base)).q[PARAMS.start_solution, :3]
-    q_goal = grasp_arm.ik(_gripper(*PARAMS.target_ee_base)).q[1, :3]
-    moved = grasp_arm.ik(_gripper(PARAMS.target_ee_base[0] + 0.015, PARAMS.target_ee_base[1] - 0.01)).q[1, :3]
+    q_start = grasp_arm.ik(grasp_arm.planar_pose(*PARAMS.start_ee_base)).q[PARAMS.start_solution, :3]
+    q_goal = grasp_arm.ik(grasp_arm.planar_pose(*PARAMS.target_ee_base)).q[1, :3]
+    moved = grasp_arm.ik(grasp_arm.planar_pose(*(np.array(PARAMS.target_ee_base) + [0.015, -0.01]))).q[1, :3]
     spacing = PARAMS.obstacle_spacing_m
     obstacles = np.vstack([box_points(np.array(c), np.array(s), spacing) for c, s in PARAMS.obstacles])
     problem = GraspPlanningProblem(q_start, q_goal, obstacles, PARAMS.d_safe_m)

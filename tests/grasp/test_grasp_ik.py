@@ -121,3 +121,12 @@ def test_bad_poses_raise():
     T[0, 3] = np.inf
     with pytest.raises(NonFiniteError, match="T_base_ee"):
         grasp_arm.ik(T)
+
+
+def test_planar_pose_is_the_arm_forward_kinematics():
+    q = _random_q(300, seed=6)
+    T = grasp_arm.ee_pose(q)
+    P = grasp_arm.planar_pose(T[:, 0, 3], T[:, 1, 3], q[:, :3].sum(axis=1), q[:, 3])
+    np.testing.assert_allclose(P, T, atol=1e-12)
+    horizontal = grasp_arm.planar_pose(0.27, -0.16)
+    np.testing.assert_allclose(horizontal[:3, 2], [1.0, 0.0, 0.0], atol=1e-15)  # approach along +x0

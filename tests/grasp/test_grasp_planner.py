@@ -18,14 +18,10 @@ from aeroqp.scenarios.grasp import PARAMS, box_points
 D_SAFE = PARAMS.d_safe_m
 
 
-def _gripper(x, y):
-    return np.array([[0.0, 0.0, 1.0, x], [1.0, 0.0, 0.0, y], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
-
-
 @pytest.fixture(scope="module")
 def problem():
-    q_start = grasp_arm.ik(_gripper(*PARAMS.start_ee_base)).q[1, :3]
-    q_goal = grasp_arm.ik(_gripper(*PARAMS.target_ee_base)).q[1, :3]
+    q_start = grasp_arm.ik(grasp_arm.planar_pose(*PARAMS.start_ee_base)).q[1, :3]
+    q_goal = grasp_arm.ik(grasp_arm.planar_pose(*PARAMS.target_ee_base)).q[1, :3]
     obstacles = np.vstack([box_points(np.array(c), np.array(s), 0.01) for c, s in PARAMS.obstacles])
     return GraspPlanningProblem(q_start, q_goal, obstacles, D_SAFE)
 
@@ -98,7 +94,7 @@ def test_same_seed_same_front(problem):
 
 
 def test_warm_start_replans_for_a_moved_target(result, problem):
-    moved = grasp_arm.ik(_gripper(PARAMS.target_ee_base[0] + 0.015, PARAMS.target_ee_base[1] - 0.01)).q[1, :3]
+    moved = grasp_arm.ik(grasp_arm.planar_pose(*(np.array(PARAMS.target_ee_base) + [0.015, -0.01]))).q[1, :3]
     warm = plan(problem.with_goal(moved), seed=4, warm_start=result, progress=False)
     assert warm.generations == NSGA2Settings().warm_generations
     assert warm.verification.limits_respected

@@ -156,23 +156,32 @@ def ik(
     return IKSolution(q=q, valid=valid, reachable=reachable, in_plane=in_plane)
 
 
+def planar_pose(x: np.ndarray, y: np.ndarray, q123: np.ndarray = np.pi / 2, q4: np.ndarray = 0.0) -> np.ndarray:
+    """The gripper poses the Table 1 arm can take (..., 4, 4): position (x, y, 0) in the base frame and
+    orientation R = Rz(q1 + q2 + q3) Rx(pi/2) Rz(q4) (eq 1 with Table 1). The default q123 = pi/2 points the
+    approach axis a along +x0: the horizontal grasp of seed 001 Sec. 7.1. Inputs broadcast together.
+    """
+    x, y, q123, q4 = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, y, q123, q4)))
+    c, s = np.cos(q123), np.sin(q123)
+    c4, s4 = np.cos(q4), np.sin(q4)
+    out = np.zeros(x.shape + (4, 4))
+    # columns n = c4 x3 + s4 y3, o = -s4 x3 + c4 y3, a = z3 with x3 = (c, s, 0), y3 = (0, 0, 1), z3 = (s, -c, 0)
+    out[..., 0, 0], out[..., 1, 0], out[..., 2, 0] = c4 * c, c4 * s, s4
+    out[..., 0, 1], out[..., 1, 1], out[..., 2, 1] = -s4 * c, -s4 * s, c4
+    out[..., 0, 2], out[..., 1, 2] = s, -c
+    out[..., 0, 3], out[..., 1, 3] = x, y
+    out[..., 3, 3] = 1.0
+    return out
+
+
 def project_to_plane(T_base_ee: np.ndarray) -> np.ndarray:
     """The gripper pose the arm can take that is nearest to T_base_ee (..., 4, 4).
 
     The Table 1 arm reaches only poses with p_z = 0 and the approach axis a in the plane z = 0 (eq 5),
-    R = Rz(q1 + q2 + q3) Rx(pi/2) Rz(q4). The projection drops p_z, keeps the in-plane direction of a
+    see :func:`planar_pose`. The projection drops p_z, keeps the in-plane direction of a
     (q1 + q2 + q3 = atan2(a_x, -a_y)) and the roll q4 = atan2(n_z, o_z) of eq 5. Returns (..., 4, 4).
     """
     T = _check("T_base_ee", T_base_ee, (4, 4))
     q123 = np.arctan2(T[..., 0, 2], -T[..., 1, 2])
     q4 = np.arctan2(T[..., 2, 0], T[..., 2, 1])
-    c, s = np.cos(q123), np.sin(q123)
-    c4, s4 = np.cos(q4), np.sin(q4)
-    out = np.zeros(T.shape)
-    # columns n = c4 x3 + s4 y3, o = -s4 x3 + c4 y3, a = z3 with x3 = (c, s, 0), y3 = (0, 0, 1), z3 = (s, -c, 0)
-    out[..., 0, 0], out[..., 1, 0], out[..., 2, 0] = c4 * c, c4 * s, s4
-    out[..., 0, 1], out[..., 1, 1], out[..., 2, 1] = -s4 * c, -s4 * s, c4
-    out[..., 0, 2], out[..., 1, 2] = s, -c
-    out[..., 0, 3], out[..., 1, 3] = T[..., 0, 3], T[..., 1, 3]
-    out[..., 3, 3] = 1.0
-    return out
+    return planar_pose(T[..., 0, 3], T[..., 1, 3], q123, q4)

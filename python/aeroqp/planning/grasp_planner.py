@@ -346,7 +346,8 @@ def plan(
         sampling=sampling,
         crossover=SBX(prob=s.sbx_prob, eta=s.sbx_eta),
         mutation=PM(prob=s.pm_prob, eta=s.pm_eta),
-        eliminate_duplicates=True,
+        # exact duplicates are improbable among 17 real variables; skipping the check saves ~10 % of pymoo's time
+        eliminate_duplicates=False,
     )
     try:
         res = minimize(_Pymoo(), algorithm, ("n_gen", generations), seed=seed, verbose=False, callback=bar)

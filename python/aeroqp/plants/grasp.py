@@ -34,7 +34,9 @@ class GraspPlantParams:
     servo_gain_per_s: proportional gain of the joint position servos (1 / time constant).
     servo_speed_rad_s: servo speed limit (a high-torque hobby servo, ~0.2 s per 60 deg).
     tilt_speed_rad_s, tilt_range_rad: the camera pitch servo.
-    vehicle: the inner loop; mass 5.45 kg (seed 001 Sec. 7), the other numbers those of MultirotorParams.
+    vehicle: the inner loop; mass 5.45 kg (seed 001 Sec. 7); position hold on motion capture (seed 001
+    Sec. 7.3) with gains chosen here (kp 6 /s^2, kd 5 /s, ki 1 /s^3: ~2.4 rad/s, well damped), pinned so that
+    the wind shake stays calibrated; the hover reference does not move (no velocity feed-forward).
     control_period_s: the 100 Hz period of the joint follower (seed 001 Sec. 6.3).
     """
 
@@ -47,7 +49,11 @@ class GraspPlantParams:
     servo_speed_rad_s: float = 5.0
     tilt_speed_rad_s: float = 3.0
     tilt_range_rad: float = 1.3
-    vehicle: MultirotorParams = field(default_factory=lambda: MultirotorParams(mass_kg=grasp_octocopter.MASS_TOTAL_KG))
+    vehicle: MultirotorParams = field(
+        default_factory=lambda: MultirotorParams(
+            mass_kg=grasp_octocopter.MASS_TOTAL_KG, pos_kp=6.0, pos_kd=5.0, pos_ki=1.0, vel_feedforward=0.0
+        )
+    )
     control_period_s: float = 0.01
 
 

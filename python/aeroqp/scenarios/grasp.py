@@ -50,12 +50,12 @@ class GraspScenarioParams:
     d_safe: safety distance of eq 16 (seed 001 gives none; 6 cm covers the 1 cm link half-thickness and
     most of the hovering error). link_radius: half-thickness of the links (contact when nearer).
     Trial randomisation (``jitter`` entries): target position and heading, obstacle positions, wind,
-    target drift; the wind sigma range makes the vehicle shake by 2-8 cm peak (median 5 cm) as in seed 001 Sec. 7.3
-    ("shook with a maximum magnitude of approximately 8 cm").
+    target drift; the wind sigma range makes the vehicle shake by 2-8 cm peak over a trial (median 4 cm),
+    as in seed 001 Sec. 7.3 ("shook with a maximum magnitude of approximately 8 cm").
     Gripper tolerance (half-widths in the gripper frame): 2.5 cm along the approach axis a (jaw depth),
     2 cm between the jaws (o), 3 cm along n (the stem length below the mushroom cap); chosen.
     Timing: observe at 0.5 s, plan within the 1.0 s budget (the simulation waits exactly that long), close
-    the gripper 0.5 s after t_g (two filter time constants T1 of eq 23).
+    the gripper 0.5 s after t_g (2.5 execution times T1 of eq 23).
     """
 
     hover_world: tuple[float, float, float] = (0.0, 0.0, 1.5)
@@ -96,12 +96,6 @@ def box_points(centre: np.ndarray, size: np.ndarray, spacing: float) -> np.ndarr
     return grid[on_face]
 
 
-def _gripper_pose_base(x: float, y: float) -> np.ndarray:
-    """The horizontal gripper (approach along x0, q4 = 0) at (x, y) in the arm plane."""
-    return grasp_arm.project_to_plane(np.array([[0.0, 0.0, 1.0, x], [1.0, 0.0, 0.0, y], [0.0, 1.0, 0.0, 0.0],
-                                                [0.0, 0.0, 0.0, 1.0]]))
-
-
 def _translation(p: np.ndarray) -> np.ndarray:
     T = np.eye(4)
     T[:3, 3] = p
@@ -139,7 +133,7 @@ class _Trial:
 def _draw_trial(seed: int, P: GraspScenarioParams, T_world_base0: np.ndarray) -> _Trial:
     rng = np.random.default_rng(seed)
     jitter = rng.uniform(-1.0, 1.0, 3) * np.asarray(P.target_jitter_m)
-    T_base_grasp = _translation(jitter) @ _gripper_pose_base(*P.target_ee_base)
+    T_base_grasp = _translation(jitter) @ grasp_arm.planar_pose(*P.target_ee_base)
     T_world_grasp = T_world_base0 @ T_base_grasp
     heading = rng.uniform(-1.0, 1.0) * P.target_heading_jitter_rad
     T_world_grasp[:3, :3] = _rot_z(heading)[:3, :3] @ T_world_grasp[:3, :3]
@@ -306,7 +300,7 @@ def _execute(
 
 
 def _start_state(P: GraspScenarioParams) -> np.ndarray:
-    sol = grasp_arm.ik(_gripper_pose_base(*P.start_ee_base))
+    sol = grasp_arm.ik(grasp_arm.planar_pose(*P.start_ee_base))
     if not sol.valid[P.start_solution]:
         raise BoundsError(f"start_ee_base {P.start_ee_base}: IK solution {P.start_solution} is not valid")
     q_start = sol.q[P.start_solution]
