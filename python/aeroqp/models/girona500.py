@@ -34,8 +34,9 @@ WRIST_TO_TIP = 0.26  # wrist roll + F/T sensor + rigid tool (seed 002 Sec. V-A, 
 JOINT_NAMES = ("slew", "shoulder", "elbow", "wrist_roll")
 JOINT_AXES = ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0))
 # Position limits (rad), chosen plausible for the ECA 5E Micro (seed 002 Fig. 8 plots them but gives no
-# numbers).
-LOWER = (-1.0, -0.2, -1.5, -3.0)
+# numbers). The elbow reaches -2.3 rad so that, with the shoulder near level, the tool can point straight
+# down and beyond: the pipe inspection of seed 002 Fig. 4 runs across the top of the pipe.
+LOWER = (-1.0, -0.2, -2.3, -3.0)
 UPPER = (1.0, 1.45, 0.2, 3.0)
 # Velocity limits (rad/s): "powerful but slow" screw drives (seed 002 Sec. V-A); value chosen.
 VELOCITY_LIMIT = (0.3, 0.3, 0.3, 0.6)

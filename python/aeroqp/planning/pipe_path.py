@@ -39,6 +39,7 @@ class Pipe:
         object.__setattr__(self, "center", as_vector("center", self.center, 3))
         object.__setattr__(self, "axis", axis)
         object.__setattr__(self, "vertical", vertical / np.linalg.norm(vertical))
+        object.__setattr__(self, "_side", np.cross(axis, self.vertical))
         object.__setattr__(self, "radius", as_scalar("radius", self.radius, low=0.0, strict_low=True))
         object.__setattr__(self, "length", float(self.length))
         if not self.length > 0.0:
@@ -47,11 +48,11 @@ class Pipe:
     @property
     def side(self) -> np.ndarray:
         """Unit vector axis x vertical: the radial direction at phi_p = +90 deg."""
-        return np.cross(self.axis, self.vertical)
+        return self._side.copy()
 
     def normal(self, phi: float) -> np.ndarray:
         """Outward unit surface normal (3,) at angle ``phi`` (rad)."""
-        return np.cos(phi) * self.vertical + np.sin(phi) * self.side
+        return np.cos(phi) * self.vertical + np.sin(phi) * self._side
 
     def surface_point(self, l_p: float, phi: float, radius: float | None = None) -> np.ndarray:
         """World point (3,) at cylindrical coordinates (l_p m, phi rad) on the cylinder of ``radius`` (default
@@ -61,11 +62,15 @@ class Pipe:
 
     def cylindrical(self, p_world: np.ndarray) -> tuple[float, float, float]:
         """(l_p m, phi_p rad, distance from the axis m) of a world point (3,)."""
-        d = as_vector("p_world", p_world, 3) - self.center
+        return self.cylindrical_unchecked(as_vector("p_world", p_world, 3))
+
+    def cylindrical_unchecked(self, p_world: np.ndarray) -> tuple[float, float, float]:
+        """:meth:`cylindrical` without argument checks, for simulation inner loops (p_world: finite (3,))."""
+        d = p_world - self.center
         l_p = float(d @ self.axis)
         radial = d - l_p * self.axis
-        phi = float(np.arctan2(radial @ self.side, radial @ self.vertical))
-        return l_p, phi, float(np.linalg.norm(radial))
+        phi = float(np.arctan2(radial @ self._side, radial @ self.vertical))
+        return l_p, phi, float(np.sqrt(radial @ radial))
 
     def ee_rotation(self, phi: float) -> np.ndarray:
         """End-effector attitude R_world_ee (3, 3) over the surface point at ``phi``: z_E along the inward
@@ -145,7 +150,7 @@ class PipePath:
         """World-aligned end-effector twist [v; w] (6,) at arc length ``s`` moving at ``s_dot`` m/s."""
         lp, phi, dlp, dphi = self.coordinates(s)
         pipe = self.pipe
-        dn = -np.sin(phi) * pipe.vertical + np.cos(phi) * pipe.side
+        dn = -np.sin(phi) * pipe.vertical + np.cos(phi) * pipe._side
         v = s_dot * (dlp * pipe.axis + self.radius * dphi * dn)
         w = s_dot * dphi * pipe.axis
         return np.concatenate([v, w])

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from aeroqp import _core
 from aeroqp.errors import BoundsError
 from aeroqp.force._checks import as_scalar, as_vector
 from aeroqp.planning.pipe_path import Pipe
@@ -53,19 +54,20 @@ class VehicleParams:
     """N s^2/m^2 and N m s^2/rad^2."""
     weight: float = 1400.0
     """Weight = buoyancy, N (neutrally buoyant)."""
-    metacentric_height: float = 0.05
-    """Distance of the centre of buoyancy above the centre of gravity, m (passive roll/pitch stability)."""
-    velocity_gain: np.ndarray = field(default_factory=lambda: np.array([400.0, 400.0, 150.0, 0.0, 0.0, 60.0]))
+    metacentric_height: float = 0.12
+    """Distance of the centre of buoyancy above the centre of gravity, m (passive roll/pitch stability; the
+    GIRONA500's buoyant upper hulls sit well above its lower hull)."""
+    velocity_gain: np.ndarray = field(default_factory=lambda: np.array([500.0, 500.0, 200.0, 0.0, 0.0, 60.0]))
     """Proportional gain of the velocity controller, N/(m/s) and N m/(rad/s); heave lower (Sec. V-C)."""
     velocity_integral_gain: np.ndarray = field(
-        default_factory=lambda: np.array([80.0, 80.0, 10.0, 0.0, 0.0, 10.0])
+        default_factory=lambda: np.array([100.0, 100.0, 30.0, 0.0, 0.0, 10.0])
     )
-    """Integral gain, N/m and N m/rad."""
+    """Integral gain, N/m and N m/rad; heave lower (Sec. V-C)."""
     thrust_limit: np.ndarray = field(default_factory=lambda: np.array([50.0, 25.0, 50.0, 0.0, 15.0, 17.0]))
     """Saturation of the thrust wrench, N and N m: two surge, one sway and two heave thrusters; the heave
     pair also gives a pitch torque (used by the feed-forward wrench only, Sec. V-A); roll is not actuated."""
     thruster_time_constant: np.ndarray = field(
-        default_factory=lambda: np.array([0.2, 0.2, 0.6, 0.2, 0.6, 0.2])
+        default_factory=lambda: np.array([0.15, 0.15, 0.3, 0.15, 0.3, 0.15])
     )
     """First-order thruster response, s; the heave thrusters are slower (poor heave control, Sec. V-C)."""
 
@@ -110,13 +112,15 @@ class ArmParams:
 class ContactParams:
     """Tool-tip/pipe contact and the wrist F/T sensor; not in seed 002, values chosen as plausible.
 
-    stiffness (N/m) lumps the PVC pipe, its aluminium rig, the tool and the sensor; damping (N s/m);
+    stiffness (N/m) lumps the PVC pipe, its aluminium rig, the tool and the sensor; damping (N s/m) makes
+    the impact of the 260 kg (with added mass) vehicle on that spring about 0.4 of critical, so a slow touch
+    does not bounce;
     friction: Coulomb coefficient, smoothed below ``slip_speed`` m/s; force_noise (N) and torque_noise
     (N m): standard deviation of the sensor noise (strain-gauge class).
     """
 
     stiffness: float = 2500.0
-    damping: float = 60.0
+    damping: float = 600.0
     friction: float = 0.3
     slip_speed: float = 0.005
     force_noise: float = 0.15
@@ -126,6 +130,11 @@ class ContactParams:
         for name in ("stiffness", "damping", "friction", "force_noise", "torque_noise"):
             object.__setattr__(self, name, as_scalar(name, getattr(self, name), low=0.0))
         object.__setattr__(self, "slip_speed", as_scalar("slip_speed", self.slip_speed, low=0.0, strict_low=True))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b for 3-vectors (numpy.cross costs ~20x more on single vectors; this runs every plant step)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def rotation_zyx(yaw: float, pitch: float, roll: float) -> np.ndarray:
@@ -162,7 +171,8 @@ def body_rates(pitch: float, roll: float, rates_zyx: np.ndarray) -> np.ndarray:
 class UnderwaterPlant:
     """Vehicle + arm + pipe contact + wrist F/T sensor, stepped with semi-implicit Euler.
 
-    robot: an aeroqp VehicleManipulator (ee frame = tool tip, frame ``sensor_frame`` = F/T sensor).
+    robot: an aeroqp VehicleManipulator (ee frame = tool tip, frame ``sensor_frame`` = F/T sensor), used by
+    the plant alone (it overwrites the model's kinematics data at every step).
     pipe: the real pipe the tool touches (its radius is the true one).
     zeta0: initial configuration (n_dof,); the vehicle starts at rest.
     gravity_world: (3,) gravity vector of the robot's world frame (its direction sets "up" for buoyancy).
@@ -193,6 +203,8 @@ class UnderwaterPlant:
         self.dt = as_scalar("dt", dt, low=0.0, strict_low=True)
         self.sensor_frame = sensor_frame
         robot.frame_id(sensor_frame)  # UnknownNameError when the model has no such frame
+        self._ee_id = robot.frame_id(robot.ee_frame)
+        self._J_tip = np.zeros((6, robot.n_dof), order="F")
         g = as_vector("gravity_world", gravity_world, 3)
         if np.linalg.norm(g) == 0.0:
             raise BoundsError("gravity_world must be non-zero")
@@ -230,7 +242,7 @@ class UnderwaterPlant:
         T_world_s = self.robot.frame_pose(self.zeta, self.sensor_frame)
         p_tip = self.robot.ee_pose(self.zeta)[:3, 3]
         f_w, tau_tip_w = self.contact_wrench_world[:3], self.contact_wrench_world[3:]
-        tau_s_w = tau_tip_w + np.cross(p_tip - T_world_s[:3, 3], f_w)
+        tau_s_w = tau_tip_w + _cross(p_tip - T_world_s[:3, 3], f_w)
         R_ws = T_world_s[:3, :3]
         noise = self._rng.normal(size=6) * np.repeat([self.contact.force_noise, self.contact.torque_noise], 3)
         return np.concatenate([R_ws.T @ f_w, R_ws.T @ tau_s_w]) + noise
@@ -241,7 +253,7 @@ class UnderwaterPlant:
         c = self.contact
         pipe = self.pipe
         p = T_world_ee[:3, 3]
-        l_p, phi, dist = pipe.cylindrical(p)
+        l_p, phi, dist = pipe.cylindrical_unchecked(p)
         depth = pipe.radius - dist
         if depth <= 0.0 or abs(l_p) > pipe.length / 2.0:
             self.penetration = 0.0
@@ -263,7 +275,7 @@ class UnderwaterPlant:
         # the centre of buoyancy is fixed in the body, above the CG along "up" of the body at zero attitude
         r_cb = -self.vehicle.metacentric_height * self._down_world
         buoyancy = -self.vehicle.weight * down_body
-        return np.concatenate([np.zeros(3), np.cross(r_cb, buoyancy)])
+        return np.concatenate([np.zeros(3), _cross(r_cb, buoyancy)])
 
     def step(self, nu_ref, qdot_ref, wrench_ff=None, duration: float | None = None) -> None:
         """Advance ``duration`` s (default one ``dt``) holding the commands.
@@ -283,14 +295,16 @@ class UnderwaterPlant:
     def _substep(self, nu_ref: np.ndarray, qdot_ref: np.ndarray, ff: np.ndarray) -> None:
         vp, dt = self.vehicle, self.dt
         R_wb = self.R_world_body
-        T_world_ee = self.robot.ee_pose(self.zeta)
-        J_tip = self.robot.jacobian_body_twist(self.zeta)
-        v_tip = J_tip[:3] @ np.concatenate([self.nu, self.qdot])
+        robot = self.robot
+        robot.update(self.zeta)
+        T_world_ee = robot.core_data.frame_pose(self._ee_id)
+        _core.frame_jacobian_body_twist(robot.core_model, robot.core_data, self._ee_id, self._J_tip)
+        v_tip = self._J_tip[:3] @ np.concatenate([self.nu, self.qdot])
         f_world = self._contact(T_world_ee, v_tip)
         self.contact_wrench_world = np.concatenate([f_world, np.zeros(3)])
         f_body = R_wb.T @ f_world
         r_body_tip = R_wb.T @ (T_world_ee[:3, 3] - self.zeta[:3])
-        tau_contact = np.concatenate([f_body, np.cross(r_body_tip, f_body)])
+        tau_contact = np.concatenate([f_body, _cross(r_body_tip, f_body)])
 
         # velocity controller: PI + drag feed-forward on the controlled axes
         err = (nu_ref - self.nu) * VELOCITY_CONTROLLED
