@@ -28,6 +28,16 @@ double brute_force(const RowMatrixXd& pts, const double* chain, long n_points, d
   return best;
 }
 
+template <class Error, class Fn>
+bool throws(Fn&& fn) {
+  try {
+    fn();
+  } catch (const Error&) {
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 int main() {
@@ -63,26 +73,9 @@ int main() {
 
   PlanarClearance clearance(pts, 0.05);
   Eigen::VectorXd out(chains.rows()), short_out(3);
-  bool threw = false;
-  try {
-    clearance.query(chains, 0.0, out);
-  } catch (const aeroqp::BoundsError&) {
-    threw = true;
-  }
-  CHECK(threw);
-  threw = false;
-  try {
-    clearance.query(chains, 1.0, short_out);
-  } catch (const aeroqp::ShapeError&) {
-    threw = true;
-  }
-  CHECK(threw);
-  threw = false;
-  try {
-    PlanarClearance bad(RowMatrixXd(0, 3), 0.05);
-  } catch (const aeroqp::ShapeError&) {
-    threw = true;
-  }
-  CHECK(threw);
+  CHECK(throws<aeroqp::BoundsError>([&] { clearance.query(chains, 0.0, out); }));
+  CHECK(throws<aeroqp::ShapeError>([&] { clearance.query(chains, 1.0, short_out); }));
+  CHECK(throws<aeroqp::ShapeError>([] { PlanarClearance bad(RowMatrixXd(0, 3), 0.05); }));
+  CHECK(throws<aeroqp::BoundsError>([&] { PlanarClearance bad(pts, 0.0); }));
   return aeroqp_test::report("test_planar_clearance");
 }
