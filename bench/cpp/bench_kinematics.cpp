@@ -1,5 +1,6 @@
 // Kinematics microbenchmark: forward kinematics of every frame + the end-effector Jacobian (w.r.t. zeta_dot)
-// + its J_c / J_u split, per model. Models come from the text files written by bench/kinematics.py (the model
+// + its J_c / J_u split, per model; and forward kinematics + the update of a typical task set (end-effector
+// configuration, vehicle yaw, joint limits, mechanical joint limits, manipulability). Models come from the text files written by bench/kinematics.py (the model
 // parameters live in python/aeroqp/models only). Prints one JSON object per model to stdout.
 //
 // usage: bench_kinematics MODEL_FILE... [--batches N] [--batch-size K]
@@ -16,6 +17,9 @@
 #include <vector>
 
 #include "aeroqp/kinematics/kinematics.hpp"
+#include "aeroqp/tasks/configuration.hpp"
+#include "aeroqp/tasks/limits.hpp"
+#include "aeroqp/tasks/manipulability.hpp"
 
 using namespace aeroqp::kinematics;
 
@@ -88,6 +92,21 @@ double percentile(std::vector<double> v, double p) {
   return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
 }
 
+// Per-call times (ns) of `body(i)`, in batches of batch_size calls, after batches / 10 warm-up batches.
+template <class F>
+std::vector<double> time_batches(int batches, int batch_size, F&& body) {
+  std::vector<double> per_call_ns;
+  per_call_ns.reserve(batches);
+  const int warmup = batches / 10;
+  for (int b = 0; b < batches + warmup; ++b) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < batch_size; ++i) body(i);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (b >= warmup) per_call_ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / batch_size);
+  }
+  return per_call_ns;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -111,29 +130,33 @@ int main(int argc, char** argv) {
     const int ee = model.frame_id(l.ee);
     Eigen::VectorXd zeta = Eigen::VectorXd::LinSpaced(model.n_dof(), 0.1, 0.6);
     Eigen::MatrixXd J(6, model.n_dof()), J_c(6, model.n_actuated()), J_u(6, model.n_dof() - model.n_actuated());
-    std::vector<double> per_call_ns;
-    per_call_ns.reserve(batches);
     double sink = 0.0;
-    const int warmup = batches / 10;
-    for (int b = 0; b < batches + warmup; ++b) {
-      const auto t0 = std::chrono::steady_clock::now();
-      for (int i = 0; i < batch_size; ++i) {
-        zeta[i % model.n_dof()] += 1e-6;
-        update(model, data, zeta);
-        frame_jacobian(model, data, ee, J);
-        split_columns(model, J, J_c, J_u);
-        sink += J(0, 3);
-      }
-      const auto t1 = std::chrono::steady_clock::now();
-      if (b >= warmup) {
-        per_call_ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / batch_size);
-      }
-    }
+    const std::vector<double> kin_ns = time_batches(batches, batch_size, [&](int i) {
+      zeta[i % model.n_dof()] += 1e-6;
+      update(model, data, zeta);
+      frame_jacobian(model, data, ee, J);
+      split_columns(model, J, J_c, J_u);
+      sink += J(0, 3);
+    });
+    aeroqp::tasks::EndEffectorConfiguration eec(model, ee);
+    aeroqp::tasks::VehicleYaw yaw(model);
+    aeroqp::tasks::JointLimits limits(model, 0.01, 0.02);
+    aeroqp::tasks::MechanicalJointLimits mjl(model);
+    aeroqp::tasks::Manipulability mom(model, ee, 0.0);
+    aeroqp::tasks::Task* task_set[] = {&eec, &yaw, &limits, &mjl, &mom};
+    const std::vector<double> task_ns = time_batches(batches, batch_size, [&](int i) {
+      zeta[i % model.n_dof()] -= 1e-6;
+      update(model, data, zeta);
+      for (auto* t : task_set) t->update(data);
+      sink += eec.target_velocity()[0];
+    });
     std::printf(
         "%s{\"model\": \"%s\", \"n_dof\": %d, \"n_frames\": %d, \"what\": \"update + ee jacobian + split\", "
-        "\"median_ns\": %.1f, \"p99_ns\": %.1f, \"batches\": %d, \"batch_size\": %d, \"checksum\": %.6g}",
-        k ? ", " : "", l.name.c_str(), model.n_dof(), model.n_frames(), percentile(per_call_ns, 0.5),
-        percentile(per_call_ns, 0.99), batches, batch_size, sink);
+        "\"median_ns\": %.1f, \"p99_ns\": %.1f, \"tasks_what\": \"update + eec, yaw, joint limits, mjl, "
+        "manipulability\", \"tasks_median_ns\": %.1f, \"tasks_p99_ns\": %.1f, \"batches\": %d, "
+        "\"batch_size\": %d, \"checksum\": %.6g}",
+        k ? ", " : "", l.name.c_str(), model.n_dof(), model.n_frames(), percentile(kin_ns, 0.5),
+        percentile(kin_ns, 0.99), percentile(task_ns, 0.5), percentile(task_ns, 0.99), batches, batch_size, sink);
   }
   std::cout << "]" << std::endl;
   return 0;

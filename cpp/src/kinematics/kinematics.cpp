@@ -1,5 +1,6 @@
 #include "aeroqp/kinematics/kinematics.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "aeroqp/errors.hpp"
@@ -32,6 +33,19 @@ void require_position(const Eigen::Vector3d& p, const char* what) {
   }
 }
 
+// R := R * Rot(axis, q); for a coordinate axis only the two other columns mix.
+void rotate_about_axis(Eigen::Matrix3d& R, double q, int axis_index, const Eigen::Vector3d& axis) {
+  if (axis_index < 0) {
+    R = R * Eigen::AngleAxisd(q, axis).toRotationMatrix();
+    return;
+  }
+  const double c = std::cos(q), s = std::sin(q);
+  const int a = (axis_index + 1) % 3, b = (axis_index + 2) % 3;  // Rot(e_i, q): e_a -> c e_a + s e_b
+  const Eigen::Vector3d col_a = R.col(a);
+  R.col(a) = c * col_a + s * R.col(b);
+  R.col(b) = c * R.col(b) - s * col_a;
+}
+
 }  // namespace
 
 void update(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& zeta) {
@@ -52,7 +66,7 @@ void update(const Model& model, Data& data, const Eigen::Ref<const Eigen::Vector
     data.axis_world_joint[i].noalias() = T.R * axis;
     const int k = model.joint_zeta_index(i);
     if (model.joint_type(i) == JointType::Revolute) {
-      T.R = T.R * Eigen::AngleAxisd(zeta[k], axis).toRotationMatrix();
+      rotate_about_axis(T.R, zeta[k], model.joint_axis_index(i), axis);
     } else if (model.joint_type(i) == JointType::Prismatic) {
       T.p += zeta[k] * data.axis_world_joint[i];
     }

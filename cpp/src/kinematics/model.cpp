@@ -41,6 +41,11 @@ Model::Model(std::vector<JointSpec> joints, std::vector<FrameSpec> frames,
     const double norm = j.axis.norm();
     if (j.type != JointType::Fixed && norm < 1e-12) throw ModelError(what + " axis must be non-zero");
     if (norm >= 1e-12) j.axis /= norm;
+    int axis_index = -1;
+    for (int c = 0; c < 3; ++c) {
+      if (j.axis == Eigen::Vector3d::Unit(c)) axis_index = c;
+    }
+    joint_axis_index_.push_back(axis_index);
     // lower = +inf or upper = -inf leaves no position inside the limits even though lower <= upper.
     if (std::isnan(j.lower) || std::isnan(j.upper) || j.lower > j.upper || j.lower == kInf ||
         j.upper == -kInf) {

@@ -65,6 +65,8 @@ class Model {
   JointType joint_type(int i) const { return joints_[i].type; }
   const Transform& joint_placement(int i) const { return joint_placements_[i]; }
   const Eigen::Vector3d& joint_axis(int i) const { return joints_[i].axis; }
+  /// 0, 1, 2 when joint i's axis is exactly +x, +y, +z of its frame (fast path of the update), else -1.
+  int joint_axis_index(int i) const { return joint_axis_index_[i]; }
   /// Index into zeta of joint i's coordinate, -1 for a fixed joint.
   int joint_zeta_index(int i) const { return joint_zeta_index_[i]; }
 
@@ -90,6 +92,7 @@ class Model {
   std::vector<JointSpec> joints_;
   std::vector<Transform> joint_placements_;
   std::vector<int> joint_zeta_index_;
+  std::vector<int> joint_axis_index_;
   int n_arm_ = 0;
   std::array<bool, kVehicleDof> actuated_vehicle_{};
   std::vector<int> actuated_, unactuated_;
