@@ -13,4 +13,6 @@ void bind_errors(py::module_& m);
 void bind_kinematics(py::module_& m);
 void bind_tasks(py::module_& m);
 void bind_planning(py::module_& m);
+void bind_linalg(py::module_& m);
+void bind_hqp(py::module_& m);
 }  // namespace aeroqp::bindings

@@ -10,4 +10,6 @@ PYBIND11_MODULE(_core, m) {
   aeroqp::bindings::bind_kinematics(m);
   aeroqp::bindings::bind_tasks(m);
   aeroqp::bindings::bind_planning(m);
+  aeroqp::bindings::bind_linalg(m);
+  aeroqp::bindings::bind_hqp(m);
 }

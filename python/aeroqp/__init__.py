@@ -4,7 +4,19 @@ The C++ kernel lives in :mod:`aeroqp._core`; this package orchestrates it.
 """
 
 from aeroqp import models, tasks
-from aeroqp._core import __version__
+from aeroqp._core import DampedPseudoInverse, __version__, manipulability
+from aeroqp.hqp import HQP, Equality, Inequality, solve_hqp
 from aeroqp.robot import VehicleManipulator
 
-__all__ = ["VehicleManipulator", "__version__", "models", "tasks"]
+__all__ = [
+    "HQP",
+    "DampedPseudoInverse",
+    "Equality",
+    "Inequality",
+    "VehicleManipulator",
+    "__version__",
+    "manipulability",
+    "models",
+    "solve_hqp",
+    "tasks",
+]

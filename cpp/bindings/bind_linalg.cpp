@@ -1,0 +1,65 @@
+// Python bindings of the linear-algebra layer: damped least squares, projectors, manipulability.
+#include "aeroqp/errors.hpp"
+#include "aeroqp/linalg/dls.hpp"
+#include "aeroqp/linalg/manipulability.hpp"
+#include "bindings.hpp"
+
+namespace aeroqp::bindings {
+
+void bind_linalg(py::module_& m) {
+  using namespace aeroqp::linalg;
+  py::enum_<DampingMode>(m, "DampingMode")
+      .value("none", DampingMode::None)
+      .value("constant", DampingMode::Constant)
+      .value("variable", DampingMode::Variable);
+  py::class_<DampingSettings>(m, "DampingSettings", "Damping of least-squares steps (seed 002 IV-E).")
+      .def(py::init<>())
+      .def_readwrite("mode", &DampingSettings::mode)
+      .def_readwrite("lambda_", &DampingSettings::lambda)
+      .def_readwrite("lambda_max", &DampingSettings::lambda_max)
+      .def_readwrite("sigma_threshold", &DampingSettings::sigma_threshold);
+  m.def("damping_factor", &damping_factor, py::arg("settings"), py::arg("sigma_min"));
+  py::class_<DampedPseudoInverse>(m, "DampedPseudoInverse", "SVD-based damped / weighted pseudo-inverse.")
+      .def(py::init<Eigen::Index, Eigen::Index>(), py::arg("rows"), py::arg("cols"))
+      .def("set_metric", &DampedPseudoInverse::set_metric, py::arg("weights"))
+      .def("compute", &DampedPseudoInverse::compute, py::arg("J"), py::arg("damping") = DampingSettings{},
+           py::arg("threshold") = -1.0)
+      .def("solve",
+           [](const DampedPseudoInverse& d, const Eigen::Ref<const Eigen::VectorXd>& b) {
+             Eigen::VectorXd x(d.cols());
+             d.solve(b, x);
+             return x;
+           }, py::arg("b"))
+      .def("damped_inverse",
+           [](const DampedPseudoInverse& d) {
+             Eigen::MatrixXd out(d.cols(), d.rows());
+             d.damped_inverse(out);
+             return out;
+           })
+      .def("pseudo_inverse",
+           [](const DampedPseudoInverse& d) {
+             Eigen::MatrixXd out(d.cols(), d.rows());
+             d.pseudo_inverse(out);
+             return out;
+           })
+      .def("null_space_projector",
+           [](const DampedPseudoInverse& d) {
+             Eigen::MatrixXd out(d.cols(), d.cols());
+             d.null_space_projector(out);
+             return out;
+           })
+      .def_property_readonly("rank", &DampedPseudoInverse::rank)
+      .def_property_readonly("damping", &DampedPseudoInverse::damping)
+      .def_property_readonly("sigma_min", &DampedPseudoInverse::sigma_min)
+      .def_property_readonly("singular_values", &DampedPseudoInverse::singular_values);
+  m.def(
+      "manipulability",
+      [](const Eigen::Ref<const Eigen::MatrixXd>& J) {
+        if (J.rows() < 1 || J.cols() < 1) throw ShapeError("J: expected a non-empty matrix");
+        Manipulability mom(J.rows(), J.cols());
+        return mom(J);
+      },
+      py::arg("J"), "seed 002 eq 21: sqrt(det(J J^T)).");
+}
+
+}  // namespace aeroqp::bindings

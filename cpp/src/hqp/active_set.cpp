@@ -1,0 +1,612 @@
+// The fast backend: a primal active-set method over the whole hierarchy, in the spirit of Escande,
+// Mansard & Wieber's HQP. Levels are solved in order in the null space of everything frozen above:
+//   y = y_start + Z u,   Z (n x r) an orthonormal basis of the null space of the frozen rows.
+// Level k minimises  sum (E_k y - f_k)^2 + sum dist(C_k y, [l_k, u_k])^2 (+ lambda^2 |y - y_start|^2)
+// subject to the hard constraints: variable bounds and every inequality row of the levels above that
+// ended inside its bounds. A violated inequality row of level k is "soft-active": it joins the least
+// squares with its violated bound as target, and the line search stops where a row changes side (the
+// objective is a C^1 piecewise quadratic). After the level, its equality rows and the inequality rows left
+// violated are frozen at their values (Z shrinks), the others become hard constraints for the levels below.
+//
+// Factorizations are reused: Z carries the decomposition of all frozen rows from level to level, and the
+// QR of a level's reduced objective doubles as the null-space update when nothing else is active. Warm
+// start: the working set and soft states of each level at the previous control cycle are tried first
+// (one equality-constrained solve plus a KKT check); the cold path only runs when the active set changed.
+#include <algorithm>
+#include <cmath>
+
+#include "internal.hpp"
+
+namespace aeroqp::hqp::detail {
+
+namespace {
+
+constexpr double kDirTol = 1e-13;    // |c . d| below kDirTol |c| |d| is no motion along c
+constexpr double kNoMotion = 1e-14;  // |d| below kNoMotion (1 + |y|) is no motion at all
+
+class ActiveSetLevels {
+ public:
+  ActiveSetLevels(const Settings& s, Workspace& w) : s_(s), w_(w), a_(w.as), n_(w.n) {}
+  SolveStatus run(Results& res);
+
+ private:
+  // Hard constraint ids: id < n is the bound of variable id, id >= n is row id - n of C.
+  double value(Index id) const { return id < n_ ? w_.y[id] : a_.Cy[id - n_]; }
+  double lower(Index id) const { return id < n_ ? w_.lb[id] : w_.lo[id - n_]; }
+  double upper(Index id) const { return id < n_ ? w_.ub[id] : w_.up[id - n_]; }
+  double norm(Index id) const { return id < n_ ? 1.0 : w_.C_norm[id - n_]; }
+  double bound(Index id, int side) const { return side > 0 ? upper(id) : lower(id); }
+  double feas_tol(double b) const { return s_.feasibility_tol * (1.0 + std::abs(b)); }
+  bool usable(Index id, int side) const;
+
+  void begin_level(int k);
+  int solve_level(int k, SolveStatus& status);
+  void finish_level(int k);
+  bool eqp(Index& dependent);
+  void build_objective();
+  double ratio_test(int& kind, Index& which, std::int8_t& side, Index skip_soft) const;
+  bool multipliers_ok(Index& worst);
+  bool kkt_at_trial();
+  void apply_step(double t);
+  void add_ws(Index id, std::int8_t side);
+  void remove_ws(Index pos);
+  void clear_ws();
+  void soft_from_values();
+
+  const Settings& s_;
+  Workspace& w_;
+  ActiveSetWork& a_;
+  const Index n_;
+  // Current level: rows of E [eb, eb + me), rows of C [ib, ib + mi), objective rows mo.
+  Index eb_ = 0, me_ = 0, ib_ = 0, mi_ = 0, mo_ = 0;
+  double lambda_ = 0.0;
+  // The last EQP factorized the whole reduced objective (no working set, no damping): its QR is reusable
+  // for the null-space update when the objective rows are exactly the rows frozen by the level.
+  bool objective_qr_reusable_ = false;
+};
+
+bool ActiveSetLevels::usable(Index id, int side) const {
+  if (id < 0 || id >= n_ + w_.C.rows()) return false;
+  if (id < n_ && !w_.has_bounds) return false;
+  if (id >= n_ && !a_.hard[static_cast<std::size_t>(id - n_)]) return false;
+  return std::isfinite(bound(id, side));
+}
+
+void ActiveSetLevels::add_ws(Index id, std::int8_t side) {
+  a_.ws.push_back(id);
+  a_.ws_side.push_back(side);
+  a_.in_ws[static_cast<std::size_t>(id)] = side;
+}
+
+void ActiveSetLevels::remove_ws(Index pos) {
+  a_.in_ws[static_cast<std::size_t>(a_.ws[static_cast<std::size_t>(pos)])] = 0;
+  a_.ws.erase(a_.ws.begin() + pos);
+  a_.ws_side.erase(a_.ws_side.begin() + pos);
+}
+
+void ActiveSetLevels::clear_ws() {
+  for (Index id : a_.ws) a_.in_ws[static_cast<std::size_t>(id)] = 0;
+  a_.ws.clear();
+  a_.ws_side.clear();
+}
+
+void ActiveSetLevels::soft_from_values() {
+  for (Index i = ib_; i < ib_ + mi_; ++i) {
+    const double v = a_.Cy[i];
+    const std::int8_t guess = a_.soft_guess[static_cast<std::size_t>(i)];
+    std::int8_t st = 0;
+    if (v > w_.up[i] + feas_tol(w_.up[i])) {
+      st = 1;
+    } else if (v < w_.lo[i] - feas_tol(w_.lo[i])) {
+      st = -1;
+    } else if (guess > 0 && v >= w_.up[i] - feas_tol(w_.up[i])) {
+      st = 1;
+    } else if (guess < 0 && v <= w_.lo[i] + feas_tol(w_.lo[i])) {
+      st = -1;
+    }
+    a_.soft[static_cast<std::size_t>(i)] = st;
+  }
+}
+
+void ActiveSetLevels::apply_step(double t) {
+  w_.y.noalias() += t * a_.d;
+  const Index rows = ib_ + mi_;
+  if (rows > 0) a_.Cy.head(rows).noalias() += t * a_.Cd.head(rows);
+}
+
+void ActiveSetLevels::begin_level(int k) {
+  const EffectiveLevel& e = w_.levels[static_cast<std::size_t>(k)];
+  eb_ = e.eq_begin;
+  me_ = e.eq_used;
+  ib_ = e.in_begin;
+  mi_ = e.in_rows;
+  const Index r = a_.r;
+  a_.y0 = w_.y;
+  objective_qr_reusable_ = false;
+  // Values of this level's rows (apply_step only keeps the rows of the levels solved so far current).
+  if (mi_ > 0) a_.Cy.segment(ib_, mi_).noalias() = w_.C.middleRows(ib_, mi_) * w_.y;
+  if (r > 0 && me_ > 0) a_.EZ.topLeftCorner(me_, r).noalias() = w_.E.middleRows(eb_, me_) * a_.Z.leftCols(r);
+  if (r > 0 && mi_ > 0) a_.CZ.topLeftCorner(mi_, r).noalias() = w_.C.middleRows(ib_, mi_) * a_.Z.leftCols(r);
+  lambda_ = 0.0;
+  if (e.source < 0 || s_.damping.mode == linalg::DampingMode::None) return;
+  if (s_.damping.mode == linalg::DampingMode::Constant) {
+    lambda_ = s_.damping.lambda;
+    return;
+  }
+  // Variable damping: the smallest singular value of the projected equality rows, estimated by the last
+  // pivot of their rank-revealing QR.
+  double sigma_min = 0.0;
+  if (r > 0 && me_ > 0) {
+    a_.qr_f.matrix(r, me_) = a_.EZ.topLeftCorner(me_, r).transpose();
+    const double scale = w_.E_norm.segment(eb_, me_).maxCoeff();
+    const Index rho = a_.qr_f.factorize(true, std::max(s_.rank_tol * scale, s_.truncation));
+    if (rho > 0) sigma_min = std::abs(a_.qr_f.r(rho - 1, rho - 1));
+  }
+  lambda_ = linalg::damping_factor(s_.damping, sigma_min);
+}
+
+void ActiveSetLevels::build_objective() {
+  // Objective rows of the current level in Z coordinates: equalities, then soft-active inequalities.
+  const Index r = a_.r;
+  mo_ = 0;
+  for (Index i = 0; i < me_; ++i) {
+    const Index row = eb_ + i;
+    a_.OZ.row(mo_).head(r) = a_.EZ.row(i).head(r);
+    a_.obj_target[mo_] = w_.f[row];
+    a_.res[mo_] = w_.f[row] - w_.E.row(row).dot(w_.y);
+    a_.obj_norm[mo_] = w_.E_norm[row];
+    a_.obj_rows[static_cast<std::size_t>(mo_)] = row;
+    ++mo_;
+  }
+  for (Index i = 0; i < mi_; ++i) {
+    const Index row = ib_ + i;
+    const std::int8_t st = a_.soft[static_cast<std::size_t>(row)];
+    if (st == 0) continue;
+    a_.OZ.row(mo_).head(r) = a_.CZ.row(i).head(r);
+    a_.obj_target[mo_] = st > 0 ? w_.up[row] : w_.lo[row];
+    a_.res[mo_] = a_.obj_target[mo_] - a_.Cy[row];
+    a_.obj_norm[mo_] = w_.C_norm[row];
+    a_.obj_rows[static_cast<std::size_t>(mo_)] = ~row;
+    ++mo_;
+  }
+}
+
+bool ActiveSetLevels::eqp(Index& dependent) {
+  // Equality-constrained least squares from the current y: the working-set constraints pinned at their
+  // bounds, the objective rows in least squares; y + d is the minimiser.
+  const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
+  const auto Z = a_.Z.leftCols(r);
+  for (Index i = 0; i < nw; ++i) {
+    const Index id = a_.ws[static_cast<std::size_t>(i)];
+    if (i >= r) {
+      dependent = i;
+      return false;
+    }
+    if (id < n_) {
+      a_.GT.col(i).head(r) = Z.row(id).transpose();
+    } else {
+      a_.GT.col(i).head(r).noalias() = Z.transpose() * w_.C.row(id - n_).transpose();
+    }
+    a_.rhs[i] = bound(id, a_.ws_side[static_cast<std::size_t>(i)]) - value(id);
+  }
+  if (nw > 0) {
+    a_.qr_w.matrix(r, nw) = a_.GT.topLeftCorner(r, nw);
+    a_.qr_w.factorize(false, 0.0);
+    for (Index i = 0; i < nw; ++i) {
+      if (std::abs(a_.qr_w.r(i, i)) <= s_.rank_tol * norm(a_.ws[static_cast<std::size_t>(i)])) {
+        dependent = i;
+        return false;
+      }
+    }
+  }
+  // z = R^-T rhs: the components of the step that reach the working-set bounds.
+  auto z = a_.z.head(nw);
+  z = a_.rhs.head(nw);
+  if (nw > 0) a_.qr_w.r_block_transpose(nw).solveInPlace(z);
+  build_objective();
+  const Index rp = r - nw;
+  // (O Z)^T with Q_W^T applied: its first nw rows act on z, the other rp rows on the free part u.
+  auto MT = a_.MT.topLeftCorner(r, mo_);
+  MT = a_.OZ.topLeftCorner(mo_, r).transpose();
+  if (nw > 0) a_.qr_w.apply_qt_columns(MT);
+  auto g = a_.g.head(mo_);
+  g = a_.res.head(mo_);
+  if (nw > 0) g.noalias() -= MT.topRows(nw).transpose() * z;
+  auto u = a_.u.head(rp);
+  objective_qr_reusable_ = false;
+  if (lambda_ > 0.0 && rp > 0) {
+    // min |M u - g|^2 + lambda^2 |u + hat|^2, hat = free part of Q_W^T Z^T (y - y_start).
+    a_.tmp.head(n_) = w_.y - a_.y0;
+    a_.hat.head(r).noalias() = Z.transpose() * a_.tmp.head(n_);
+    if (nw > 0) a_.qr_w.apply_qt(a_.hat.head(r));
+    auto S = a_.qr_l.matrix(mo_ + rp, rp);
+    S.topRows(mo_) = MT.bottomRows(rp).transpose();
+    S.bottomRows(rp).setZero();
+    S.bottomRows(rp).diagonal().setConstant(lambda_);
+    a_.qr_l.factorize(false, 0.0);
+    auto rhs2 = a_.tmp.head(mo_ + rp);
+    rhs2.head(mo_) = g;
+    rhs2.tail(rp) = -lambda_ * a_.hat.segment(nw, rp);
+    a_.qr_l.apply_qt(rhs2);
+    u = rhs2.head(rp);
+    a_.qr_l.r_block(rp).solveInPlace(u);
+  } else if (rp > 0 && mo_ > 0) {
+    // Minimum-norm least squares through the rank-revealing QR of M^T: M^T P = Q_M [R11 R12].
+    a_.qr_m.matrix(rp, mo_) = MT.bottomRows(rp);
+    const double scale = a_.obj_norm.head(mo_).maxCoeff();
+    const Index rho = a_.qr_m.factorize(true, std::max(s_.rank_tol * scale, s_.truncation));
+    auto h = a_.tmp.head(mo_);
+    for (Index j = 0; j < mo_; ++j) h[j] = g[a_.qr_m.perm(j)];
+    if (rho == mo_) {
+      u.head(rho) = h;
+      a_.qr_m.r_block_transpose(rho).solveInPlace(u.head(rho));
+    } else if (rho > 0) {
+      // Dependent objective rows: least squares on L = [R11 R12]^T (mo x rho, full column rank).
+      auto L = a_.qr_l.matrix(mo_, rho);
+      L.setZero();
+      for (Index i = 0; i < rho; ++i) {
+        for (Index j = i; j < mo_; ++j) L(j, i) = a_.qr_m.r(i, j);
+      }
+      a_.qr_l.factorize(false, 0.0);
+      a_.qr_l.apply_qt(h);
+      u.head(rho) = h.head(rho);
+      a_.qr_l.r_block(rho).solveInPlace(u.head(rho));
+    }
+    u.tail(rp - rho).setZero();
+    a_.qr_m.apply_q(u);
+    objective_qr_reusable_ = nw == 0;
+  } else {
+    u.setZero();
+  }
+  auto dy = a_.dy.head(r);
+  dy.head(nw) = z;
+  dy.tail(rp) = u;
+  if (nw > 0) a_.qr_w.apply_q(dy);
+  a_.d.noalias() = Z * dy;
+  const Index rows = ib_ + mi_;
+  if (rows > 0) a_.Cd.head(rows).noalias() = w_.C.topRows(rows) * a_.d;
+  return true;
+}
+
+double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, Index skip_soft) const {
+  double t = 1.0;
+  kind = 0;
+  const double dn = a_.d.norm();
+  // A step at rounding level is no motion: nothing can block it (otherwise a constraint dependent on the
+  // working set would be added, dropped as dependent and added again).
+  if (dn <= kNoMotion * (1.0 + w_.y.norm())) return t;
+  auto consider = [&](double tr, int k, Index id, std::int8_t sd) {
+    tr = std::max(0.0, tr);
+    if (tr < t) {
+      t = tr;
+      kind = k;
+      which = id;
+      side = sd;
+    }
+  };
+  if (w_.has_bounds) {
+    for (Index j = 0; j < n_; ++j) {
+      if (a_.in_ws[static_cast<std::size_t>(j)]) continue;
+      const double dj = a_.d[j];
+      if (std::abs(dj) <= kDirTol * dn) continue;
+      if (dj > 0.0 && std::isfinite(w_.ub[j])) consider((w_.ub[j] - w_.y[j]) / dj, 1, j, 1);
+      if (dj < 0.0 && std::isfinite(w_.lb[j])) consider((w_.lb[j] - w_.y[j]) / dj, 1, j, -1);
+    }
+  }
+  for (Index row = 0; row < ib_; ++row) {
+    if (!a_.hard[static_cast<std::size_t>(row)] || a_.in_ws[static_cast<std::size_t>(n_ + row)]) continue;
+    const double dr = a_.Cd[row];
+    if (std::abs(dr) <= kDirTol * w_.C_norm[row] * dn) continue;
+    if (dr > 0.0 && std::isfinite(w_.up[row])) consider((w_.up[row] - a_.Cy[row]) / dr, 1, n_ + row, 1);
+    if (dr < 0.0 && std::isfinite(w_.lo[row])) consider((w_.lo[row] - a_.Cy[row]) / dr, 1, n_ + row, -1);
+  }
+  for (Index row = ib_; row < ib_ + mi_; ++row) {
+    if (row == skip_soft) continue;
+    const double dr = a_.Cd[row];
+    if (std::abs(dr) <= kDirTol * w_.C_norm[row] * dn) continue;
+    const double v = a_.Cy[row];
+    switch (a_.soft[static_cast<std::size_t>(row)]) {
+      case 0:  // satisfied row: breakpoint where it leaves its bounds
+        if (dr > 0.0 && std::isfinite(w_.up[row])) consider((w_.up[row] - v) / dr, 2, row, 1);
+        if (dr < 0.0 && std::isfinite(w_.lo[row])) consider((w_.lo[row] - v) / dr, 2, row, -1);
+        break;
+      case 1:  // above its upper bound: breakpoint where it comes back inside
+        if (dr < 0.0) consider((w_.up[row] - v) / dr, 2, row, 0);
+        break;
+      default:  // below its lower bound
+        if (dr > 0.0) consider((w_.lo[row] - v) / dr, 2, row, 0);
+        break;
+    }
+  }
+  return t;
+}
+
+bool ActiveSetLevels::multipliers_ok(Index& worst) {
+  // Stationarity in Z coordinates: grad = G^T mu with G the working-set rows. An upper-bound member needs
+  // mu <= 0 and a lower-bound member mu >= 0; the most violated one leaves the working set.
+  const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
+  worst = -1;
+  if (nw == 0) return true;
+  auto resid = a_.tmp.head(mo_);
+  for (Index i = 0; i < mo_; ++i) {
+    const Index row = a_.obj_rows[static_cast<std::size_t>(i)];
+    const double v = row >= 0 ? w_.E.row(row).dot(w_.y) : a_.Cy[~row];
+    resid[i] = v - a_.obj_target[i];
+  }
+  auto grad = a_.grad.head(r);
+  grad.noalias() = a_.OZ.topLeftCorner(mo_, r).transpose() * resid;
+  if (lambda_ > 0.0) {
+    a_.hat.head(n_) = w_.y - a_.y0;
+    grad.noalias() += (lambda_ * lambda_) * (a_.Z.leftCols(r).transpose() * a_.hat.head(n_));
+  }
+  const double gnorm = grad.norm();
+  a_.qr_w.apply_qt(grad);
+  auto mu = a_.mu.head(nw);
+  mu = grad.head(nw);
+  a_.qr_w.r_block(nw).solveInPlace(mu);
+  double best = s_.feasibility_tol * (1.0 + gnorm);
+  for (Index i = 0; i < nw; ++i) {
+    const Index id = a_.ws[static_cast<std::size_t>(i)];
+    if (lower(id) == upper(id)) continue;
+    const double wrong = a_.ws_side[static_cast<std::size_t>(i)] * mu[i] * a_.GT.col(i).head(r).norm();
+    if (wrong > best) {
+      best = wrong;
+      worst = i;
+    }
+  }
+  return worst < 0;
+}
+
+bool ActiveSetLevels::kkt_at_trial() {
+  apply_step(1.0);
+  bool ok = true;
+  if (w_.has_bounds) {
+    for (Index j = 0; j < n_ && ok; ++j) {
+      if (a_.in_ws[static_cast<std::size_t>(j)]) continue;
+      ok = w_.y[j] <= w_.ub[j] + feas_tol(w_.ub[j]) && w_.y[j] >= w_.lb[j] - feas_tol(w_.lb[j]);
+    }
+  }
+  for (Index row = 0; row < ib_ && ok; ++row) {
+    if (!a_.hard[static_cast<std::size_t>(row)] || a_.in_ws[static_cast<std::size_t>(n_ + row)]) continue;
+    ok = a_.Cy[row] <= w_.up[row] + feas_tol(w_.up[row]) && a_.Cy[row] >= w_.lo[row] - feas_tol(w_.lo[row]);
+  }
+  for (Index row = ib_; row < ib_ + mi_ && ok; ++row) {
+    const double v = a_.Cy[row];
+    switch (a_.soft[static_cast<std::size_t>(row)]) {
+      case 0:
+        ok = v <= w_.up[row] + feas_tol(w_.up[row]) && v >= w_.lo[row] - feas_tol(w_.lo[row]);
+        break;
+      case 1:
+        ok = v >= w_.up[row] - feas_tol(w_.up[row]);
+        break;
+      default:
+        ok = v <= w_.lo[row] + feas_tol(w_.lo[row]);
+        break;
+    }
+  }
+  Index worst = -1;
+  if (ok) ok = multipliers_ok(worst);
+  if (!ok) {
+    w_.y = a_.y0;
+    const Index rows = ib_ + mi_;
+    if (rows > 0) a_.Cy.head(rows).noalias() = w_.C.topRows(rows) * w_.y;
+  }
+  return ok;
+}
+
+int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
+  begin_level(k);
+  if (me_ == 0 && mi_ == 0) return 0;
+  if (a_.r == 0) {  // no freedom left: the level is evaluated, not solved
+    soft_from_values();
+    return 0;
+  }
+  const int cap = iteration_cap(s_, w_, me_ + mi_);
+  int it = 0;
+  // Keep the working set inherited from the level above (active at the current y) for the cold path.
+  a_.ws_init.assign(a_.ws.begin(), a_.ws.end());
+  a_.ws_init_side.assign(a_.ws_side.begin(), a_.ws_side.end());
+  bool done = false;
+  if (s_.warm_start && a_.guess_valid) {
+    clear_ws();
+    const std::size_t base = static_cast<std::size_t>(k) * static_cast<std::size_t>(n_);
+    for (Index i = 0; i < a_.guess_count[static_cast<std::size_t>(k)]; ++i) {
+      const Index id = a_.guess_ws[base + static_cast<std::size_t>(i)];
+      const std::int8_t sd = a_.guess_side[base + static_cast<std::size_t>(i)];
+      if (usable(id, sd) && !a_.in_ws[static_cast<std::size_t>(id)]) add_ws(id, sd);
+    }
+    for (Index row = ib_; row < ib_ + mi_; ++row) {
+      a_.soft[static_cast<std::size_t>(row)] = a_.soft_guess[static_cast<std::size_t>(row)];
+    }
+    ++it;
+    Index dep = -1;
+    while (!eqp(dep)) remove_ws(dep);
+    done = kkt_at_trial();
+  }
+  if (!done) {
+    clear_ws();
+    for (std::size_t i = 0; i < a_.ws_init.size(); ++i) add_ws(a_.ws_init[i], a_.ws_init_side[i]);
+    soft_from_values();
+    Index last_flip = -1;
+    while (true) {
+      if (++it > cap) {
+        status = SolveStatus::MaxIterations;
+        objective_qr_reusable_ = false;
+        break;
+      }
+      Index dep = -1;
+      if (!eqp(dep)) {
+        remove_ws(dep);
+        continue;
+      }
+      int kind = 0;
+      Index which = -1;
+      std::int8_t side = 0;
+      const double t = ratio_test(kind, which, side, last_flip);
+      apply_step(t);
+      last_flip = -1;
+      if (kind == 1) {
+        add_ws(which, side);
+        continue;
+      }
+      if (kind == 2) {
+        a_.soft[static_cast<std::size_t>(which)] = side;
+        if (t == 0.0) last_flip = which;
+        continue;
+      }
+      Index worst = -1;
+      if (multipliers_ok(worst)) break;
+      remove_ws(worst);
+    }
+  }
+  return it;
+}
+
+void ActiveSetLevels::finish_level(int k) {
+  const Index r = a_.r;
+  // Remember this level's active set for the next cycle.
+  const std::size_t base = static_cast<std::size_t>(k) * static_cast<std::size_t>(n_);
+  const Index nw = std::min<Index>(static_cast<Index>(a_.ws.size()), n_);
+  for (Index i = 0; i < nw; ++i) {
+    a_.guess_ws[base + static_cast<std::size_t>(i)] = a_.ws[static_cast<std::size_t>(i)];
+    a_.guess_side[base + static_cast<std::size_t>(i)] = a_.ws_side[static_cast<std::size_t>(i)];
+  }
+  a_.guess_count[static_cast<std::size_t>(k)] = nw;
+  for (Index row = ib_; row < ib_ + mi_; ++row) {
+    a_.soft_guess[static_cast<std::size_t>(row)] = a_.soft[static_cast<std::size_t>(row)];
+  }
+  // Inequality rows: violated ones are frozen at their value, the others become hard constraints; those
+  // at a bound join the working set handed to the next level.
+  Index mf = me_;
+  bool objective_is_frozen = true;
+  for (Index i = 0; i < mi_; ++i) {
+    const Index row = ib_ + i;
+    const double v = a_.Cy[row];
+    const double viol = v > w_.up[row] ? v - w_.up[row] : (v < w_.lo[row] ? w_.lo[row] - v : 0.0);
+    const double b = v > w_.up[row] ? w_.up[row] : w_.lo[row];
+    const std::int8_t st = a_.soft[static_cast<std::size_t>(row)];
+    if (viol > s_.slack_tol * (1.0 + std::abs(b))) {
+      a_.hard[static_cast<std::size_t>(row)] = 0;
+      if (st == 0) objective_is_frozen = false;
+      if (r > 0) a_.qr_f.matrix(r, me_ + mi_).col(mf).head(r) = a_.CZ.row(i).head(r).transpose();
+      ++mf;
+      continue;
+    }
+    a_.hard[static_cast<std::size_t>(row)] = 1;
+    if (st != 0) objective_is_frozen = false;
+    if (r == 0) continue;
+    if (std::isfinite(w_.up[row]) && std::abs(v - w_.up[row]) <= feas_tol(w_.up[row])) {
+      add_ws(n_ + row, 1);
+    } else if (std::isfinite(w_.lo[row]) && std::abs(v - w_.lo[row]) <= feas_tol(w_.lo[row])) {
+      add_ws(n_ + row, -1);
+    }
+  }
+  if (r == 0 || mf == 0) return;
+  // Null-space update Z <- Z B, B an orthonormal basis of the complement of the frozen rows (in Z coords).
+  const linalg::HouseholderQr* qr = &a_.qr_m;
+  if (!(objective_qr_reusable_ && objective_is_frozen && mo_ == mf)) {
+    auto F = a_.qr_f.matrix(r, mf);
+    if (me_ > 0) F.leftCols(me_) = a_.EZ.topLeftCorner(me_, r).transpose();
+    double scale = me_ > 0 ? w_.E_norm.segment(eb_, me_).maxCoeff() : 0.0;
+    for (Index i = 0; i < mi_; ++i) {
+      if (!a_.hard[static_cast<std::size_t>(ib_ + i)]) scale = std::max(scale, w_.C_norm[ib_ + i]);
+    }
+    a_.qr_f.factorize(true, std::max(s_.rank_tol * scale, s_.truncation));
+    qr = &a_.qr_f;
+  }
+  const Index r_new = r - qr->reflectors();
+  if (r_new == r) return;
+  auto B = a_.GT.topLeftCorner(r, r_new);
+  qr->complement_basis(B);
+  a_.Znew.leftCols(r_new).noalias() = a_.Z.leftCols(r) * B;
+  a_.Z.swap(a_.Znew);
+  a_.r = r_new;
+}
+
+SolveStatus ActiveSetLevels::run(Results& res) {
+  // Start from the point of the bounds closest to 0 (feasible for level 0's hard constraints).
+  w_.y.setZero();
+  if (w_.has_bounds) w_.y = w_.y.cwiseMax(w_.lb).cwiseMin(w_.ub);
+  a_.Z.setIdentity();
+  a_.r = n_;
+  std::fill(a_.hard.begin(), a_.hard.end(), std::int8_t{0});
+  clear_ws();
+  if (w_.has_bounds) {
+    for (Index j = 0; j < n_; ++j) {
+      if (w_.y[j] == w_.ub[j]) {
+        add_ws(j, 1);
+      } else if (w_.y[j] == w_.lb[j]) {
+        add_ws(j, -1);
+      }
+    }
+  }
+  if (w_.C.rows() > 0) a_.Cy.noalias() = w_.C * w_.y;
+  SolveStatus status = SolveStatus::Solved;
+  res.iterations = 0;
+  for (std::size_t k = 0; k < w_.levels.size(); ++k) {
+    const int it = solve_level(static_cast<int>(k), status);
+    finish_level(static_cast<int>(k));
+    const int source = w_.levels[k].source;
+    if (source >= 0) {
+      res.level_iterations[source] = it;
+      res.level_damping[source] = lambda_;
+    }
+    res.iterations += it;
+  }
+  a_.guess_valid = true;
+  return status;
+}
+
+}  // namespace
+
+void setup_active_set(Workspace& w) {
+  ActiveSetWork& a = w.as;
+  const Index n = w.n, mc = w.C.rows();
+  Index eq_max = 0, in_max = 0;
+  for (const EffectiveLevel& e : w.levels) {
+    eq_max = std::max(eq_max, e.eq_rows);
+    in_max = std::max(in_max, e.in_rows);
+  }
+  const Index obj_max = std::max<Index>(eq_max + in_max, 1);
+  a.Z.setIdentity(n, n);
+  a.Znew.setZero(n, n);
+  a.r = n;
+  for (Eigen::VectorXd* v : {&a.y0, &a.d, &a.dy, &a.grad, &a.mu, &a.rhs, &a.z, &a.u, &a.hat}) v->setZero(n);
+  a.g.setZero(obj_max);
+  a.tmp.setZero(obj_max + n);
+  a.Cy.setZero(mc);
+  a.Cd.setZero(mc);
+  a.EZ.setZero(std::max<Index>(eq_max, 1), n);
+  a.CZ.setZero(std::max<Index>(in_max, 1), n);
+  a.OZ.setZero(obj_max, n);
+  a.MT.setZero(n, obj_max);
+  a.obj_target.setZero(obj_max);
+  a.obj_norm.setZero(obj_max);
+  a.res.setZero(obj_max);
+  a.obj_rows.assign(static_cast<std::size_t>(obj_max), 0);
+  a.GT.setZero(n, n);
+  a.qr_w.reserve(n, n, obj_max);
+  a.qr_m.reserve(n, obj_max);
+  a.qr_l.reserve(obj_max + n, n);
+  a.qr_f.reserve(n, obj_max);
+  a.ws.clear();
+  a.ws.reserve(static_cast<std::size_t>(n + mc + 1));
+  a.ws_side.clear();
+  a.ws_side.reserve(static_cast<std::size_t>(n + mc + 1));
+  a.ws_init.reserve(static_cast<std::size_t>(n + mc + 1));
+  a.ws_init_side.reserve(static_cast<std::size_t>(n + mc + 1));
+  a.in_ws.assign(static_cast<std::size_t>(n + mc), 0);
+  a.hard.assign(static_cast<std::size_t>(mc), 0);
+  a.soft.assign(static_cast<std::size_t>(mc), 0);
+  a.soft_guess.assign(static_cast<std::size_t>(mc), 0);
+  a.guess_ws.assign(w.levels.size() * static_cast<std::size_t>(n), 0);
+  a.guess_side.assign(w.levels.size() * static_cast<std::size_t>(n), 0);
+  a.guess_count.assign(w.levels.size(), 0);
+  a.guess_valid = false;
+}
+
+SolveStatus solve_active_set(const Settings& settings, Workspace& w, Results& res) {
+  return ActiveSetLevels(settings, w).run(res);
+}
+
+}  // namespace aeroqp::hqp::detail

@@ -1,0 +1,226 @@
+// Builds the effective hierarchy (user levels + lock level + minimum-norm level), assembles it each cycle
+// into scaled, drift-compensated matrices, and evaluates the results common to every backend.
+#include <algorithm>
+#include <cmath>
+
+#include "aeroqp/errors.hpp"
+#include "internal.hpp"
+
+namespace aeroqp::hqp::detail {
+
+namespace {
+bool effective_user(const EffectiveLevel& l) { return l.source >= 0; }
+
+double violation(double v, double lo, double up) {
+  if (v > up) return v - up;
+  if (v < lo) return v - lo;
+  return 0.0;
+}
+}  // namespace
+
+void setup_levels(const Problem& p, const Settings& s, Backend backend, Workspace& w) {
+  const Index n = p.n();
+  if (p.num_levels() < 1) throw EmptyLevelError("problem: the hierarchy has no level (call add_level)");
+  for (int l = 0; l < p.num_levels(); ++l) {
+    if (p.level(l).tasks.empty()) throw EmptyLevelError("level " + std::to_string(l) + " has no task");
+  }
+  const bool equality_only = backend == Backend::Recursion || backend == Backend::Nsb;
+  if (equality_only) {
+    for (int l = 0; l < p.num_levels(); ++l) {
+      if (p.inequality_rows(l) > 0) {
+        throw BoundsError(std::string("backend '") + to_string(backend) + "' handles equality levels only; level " +
+                          std::to_string(l) + " holds an inequality task (use active_set, cascade or activation)");
+      }
+    }
+    if (p.has_variable_bounds()) {
+      throw BoundsError(std::string("backend '") + to_string(backend) +
+                        "' cannot use variable bounds (use active_set, cascade or activation)");
+    }
+  }
+  const int main = s.redundancy.main_level < 0 ? p.num_levels() - 1 : s.redundancy.main_level;
+  if (s.redundancy.enabled && main >= p.num_levels()) {
+    throw BoundsError("settings.redundancy.main_level: " + std::to_string(main) + " but the problem has " +
+                      std::to_string(p.num_levels()) + " levels");
+  }
+  w.n = n;
+  w.levels.clear();
+  w.user_level.assign(static_cast<std::size_t>(p.num_levels()), -1);
+  w.lock_level = -1;
+  Index eq = 0, in = 0;
+  auto push = [&](int source, Index eq_rows, Index in_rows) {
+    EffectiveLevel e;
+    e.source = source;
+    e.eq_begin = eq;
+    e.eq_rows = e.eq_used = eq_rows;
+    e.in_begin = in;
+    e.in_rows = in_rows;
+    eq += eq_rows;
+    in += in_rows;
+    w.levels.push_back(e);
+  };
+  const bool bound_rows = backend == Backend::Activation && p.has_variable_bounds();
+  if (bound_rows) push(kBoundLevel, 0, n);
+  for (int l = 0; l < p.num_levels(); ++l) {
+    if (s.redundancy.enabled && l == main) {
+      w.lock_level = static_cast<int>(w.levels.size());
+      push(kLockLevel, n, 0);
+    }
+    w.user_level[static_cast<std::size_t>(l)] = static_cast<int>(w.levels.size());
+    push(l, p.equality_rows(l), p.inequality_rows(l));
+  }
+  if (s.minimize_norm && (backend == Backend::ActiveSet || backend == Backend::Cascade)) push(kNormLevel, n, 0);
+  w.E.setZero(eq, n);
+  w.f.setZero(eq);
+  w.E_norm.setZero(eq);
+  w.C.setZero(in, n);
+  w.lo.setZero(in);
+  w.up.setZero(in);
+  w.C_norm.setZero(in);
+  w.scale.setOnes(n);
+  w.lb.setConstant(n, -INFINITY);
+  w.ub.setConstant(n, INFINITY);
+  w.has_bounds = p.has_variable_bounds() && !bound_rows;
+  w.y.setZero(n);
+  w.drift.setZero(std::max<Index>(p.n_full() - n, 1));
+  for (const EffectiveLevel& e : w.levels) {
+    if (e.source == kNormLevel) {
+      w.E.middleRows(e.eq_begin, n).setIdentity();
+      w.E_norm.segment(e.eq_begin, n).setOnes();
+    }
+  }
+}
+
+void size_results(const Problem& p, const Workspace& w, Results& res) {
+  const Index n = p.n();
+  const std::size_t levels = static_cast<std::size_t>(p.num_levels());
+  res.x.setZero(n);
+  res.level_residual.setZero(static_cast<Index>(levels));
+  res.level_status.assign(levels, LevelStatus::Satisfied);
+  res.level_damping.setZero(static_cast<Index>(levels));
+  res.level_iterations.setZero(static_cast<Index>(levels));
+  res.active.assign(static_cast<std::size_t>(p.total_inequality_rows()), 0);
+  res.bound_active.assign(static_cast<std::size_t>(n), 0);
+  res.locked.clear();
+  res.locked.reserve(static_cast<std::size_t>(n));
+  res.manipulability = 0.0;
+  res.iterations = 0;
+  res.status = SolveStatus::Solved;
+  res.backend = w.backend;
+}
+
+int iteration_cap(const Settings& s, const Workspace& w, Index level_rows) {
+  if (s.max_iterations > 0) return s.max_iterations;
+  return static_cast<int>(5 * (w.n + level_rows + w.C.rows()) + 20);
+}
+
+void assemble(const Problem& p, const Settings& s, Workspace& w) {
+  const Index n = p.n();
+  const auto& act = p.actuated();
+  const auto& unact = p.unactuated();
+  const VectorXd& zu = p.unactuated_velocity();
+  if (s.metric.size() == n) {
+    w.scale = s.metric.cwiseSqrt().cwiseInverse();
+  } else {
+    w.scale.setOnes();
+  }
+  for (const EffectiveLevel& e : w.levels) {
+    if (e.source == kBoundLevel) {
+      // Activation backend: the bounds lb <= x_j <= ub as inequality rows (x_j = scale_j y_j).
+      for (Index j = 0; j < n; ++j) {
+        w.C.row(e.in_begin + j).setZero();
+        w.C(e.in_begin + j, j) = w.scale[j];
+        w.lo[e.in_begin + j] = p.variable_lower()[j];
+        w.up[e.in_begin + j] = p.variable_upper()[j];
+        w.C_norm[e.in_begin + j] = w.scale[j];
+      }
+    }
+    if (!effective_user(e)) continue;
+    Index er = e.eq_begin, ir = e.in_begin;
+    for (const Task& t : p.level(e.source).tasks) {
+      const bool eq = t.kind == TaskKind::Equality;
+      for (Index i = 0; i < t.rows(); ++i) {
+        // Actuated columns in scaled variables; seed 000 eq 12: the non-actuated part J_u zeta_u_dot is a
+        // known drift moved to the right-hand side.
+        double drift = 0.0;
+        auto row = eq ? w.E.row(er) : w.C.row(ir);
+        if (t.full_model) {
+          for (Index j = 0; j < n; ++j) row[j] = t.matrix(i, act[static_cast<std::size_t>(j)]) * w.scale[j];
+          for (std::size_t k = 0; k < unact.size(); ++k) drift += t.matrix(i, unact[k]) * zu[static_cast<Index>(k)];
+        } else {
+          row = t.matrix.row(i).cwiseProduct(w.scale.transpose());
+        }
+        if (eq) {
+          const double sw = t.weight.size() ? std::sqrt(t.weight[i]) : 1.0;
+          row *= sw;
+          w.f[er] = sw * (t.lower[i] - drift);
+          w.E_norm[er] = row.norm();
+          ++er;
+        } else {
+          w.lo[ir] = t.lower[i] - drift;
+          w.up[ir] = t.upper[i] - drift;
+          w.C_norm[ir] = row.norm();
+          ++ir;
+        }
+      }
+    }
+  }
+  if (w.has_bounds) {
+    w.lb = p.variable_lower().cwiseQuotient(w.scale);
+    w.ub = p.variable_upper().cwiseQuotient(w.scale);
+  }
+}
+
+void fill_results(const Problem& p, const Settings& s, const Workspace& w, Results& res) {
+  const Index n = p.n();
+  res.x = w.y.cwiseProduct(w.scale);
+  Index active_row = 0;
+  for (std::size_t k = 0; k < w.levels.size(); ++k) {
+    const EffectiveLevel& e = w.levels[k];
+    if (!effective_user(e)) continue;
+    double eq2 = 0.0, in2 = 0.0;
+    for (Index i = 0; i < e.eq_rows; ++i) {
+      const double r = w.E.row(e.eq_begin + i).dot(w.y) - w.f[e.eq_begin + i];
+      eq2 += r * r;
+    }
+    for (Index i = 0; i < e.in_rows; ++i) {
+      const Index row = e.in_begin + i;
+      const double v = w.C.row(row).dot(w.y);
+      const double viol = violation(v, w.lo[row], w.up[row]);
+      in2 += viol * viol;
+      if (w.backend != Backend::Activation) {
+        const double tol = s.slack_tol * (1.0 + w.C_norm[row]);
+        std::int8_t a = 0;
+        if (v >= w.up[row] - tol) {
+          a = 1;
+        } else if (v <= w.lo[row] + tol) {
+          a = -1;
+        }
+        res.active[static_cast<std::size_t>(active_row)] = a;
+      }
+      ++active_row;
+    }
+    const std::size_t l = static_cast<std::size_t>(e.source);
+    res.level_residual[e.source] = std::sqrt(eq2 + in2);
+    if (std::sqrt(in2) > s.satisfied_tol) {
+      res.level_status[l] = LevelStatus::Infeasible;
+    } else if (std::sqrt(eq2 + in2) > s.satisfied_tol) {
+      res.level_status[l] = LevelStatus::BestEffort;
+    } else {
+      res.level_status[l] = LevelStatus::Satisfied;
+    }
+  }
+  if (w.has_bounds) {
+    for (Index j = 0; j < n; ++j) {
+      const double tol = s.slack_tol * (1.0 + std::abs(w.y[j]));
+      std::int8_t a = 0;
+      if (w.y[j] >= w.ub[j] - tol) {
+        a = 1;
+      } else if (w.y[j] <= w.lb[j] + tol) {
+        a = -1;
+      }
+      res.bound_active[static_cast<std::size_t>(j)] = a;
+    }
+  }
+}
+
+}  // namespace aeroqp::hqp::detail

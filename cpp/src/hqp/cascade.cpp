@@ -1,0 +1,169 @@
+// The reference backend: the lexicographic cascade with one proxsuite dense proxqp per level. Level k,
+// over z = (y, v) with v the slacks of its inequality rows:
+//   min 1/2 |E_k y - f_k|^2 + 1/2 |v|^2 (+ lambda^2/2 |y - y_{k-1}|^2)
+//   s.t. E_j y = E_j y_{k-1} (j < k: higher equality rows frozen at their optimal values),
+//        higher inequality rows inside their bounds, or frozen at their value when their optimal slack
+//        was non-zero, variable bounds, and l_k <= C_k y - v <= u_k.
+// Each level keeps its proxqp object, warm-started from the previous control cycle's solution.
+// proxqp's update() copies the new vectors through temporaries: this backend allocates a few small vectors
+// per level and cycle (the other backends allocate nothing once sized).
+// This is the only translation unit that includes proxsuite (it compiles slowly).
+#include <proxsuite/proxqp/dense/dense.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <optional>
+
+#include "internal.hpp"
+
+namespace aeroqp::hqp {
+
+namespace pq = proxsuite::proxqp;
+
+namespace {
+constexpr double kBig = 1e20;  // proxqp's infinity
+double clip(double v) { return std::clamp(v, -kBig, kBig); }
+}  // namespace
+
+struct CascadeLevel {
+  CascadeLevel(Index dim, Index n_eq, Index n_in) : qp(dim, n_eq, n_in) {
+    H.setZero(dim, dim);
+    g.setZero(dim);
+    A.setZero(n_eq, dim);
+    b.setZero(n_eq);
+    C.setZero(n_in, dim);
+    l.setZero(n_in);
+    u.setZero(n_in);
+  }
+  pq::dense::QP<double> qp;
+  // proxqp takes row-major matrices: stored that way, they pass without a conversion.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> H, A, C;
+  Eigen::VectorXd g, b, l, u;
+  bool initialized = false;
+};
+
+struct CascadeState {
+  std::vector<std::unique_ptr<CascadeLevel>> levels;
+  std::vector<std::int8_t> frozen;  // per row of C: 1 when frozen at its value by its own level
+};
+
+Workspace::Workspace() = default;
+Workspace::~Workspace() = default;
+Workspace::Workspace(Workspace&&) noexcept = default;
+Workspace& Workspace::operator=(Workspace&&) noexcept = default;
+
+namespace detail {
+
+void setup_cascade(Workspace& w) {
+  auto state = std::make_unique<CascadeState>();
+  const Index n = w.n;
+  Index eq_above = 0, in_above = 0;
+  for (const EffectiveLevel& e : w.levels) {
+    const Index dim = n + e.in_rows;
+    const Index n_in = (w.has_bounds ? n : 0) + in_above + e.in_rows;
+    state->levels.push_back(std::make_unique<CascadeLevel>(dim, eq_above, n_in));
+    eq_above += e.eq_rows;
+    in_above += e.in_rows;
+  }
+  state->frozen.assign(static_cast<std::size_t>(w.C.rows()), 0);
+  w.cascade = std::move(state);
+}
+
+SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
+  CascadeState& cs = *w.cascade;
+  const Index n = w.n;
+  w.y.setZero();
+  if (w.has_bounds) w.y = w.y.cwiseMax(w.lb).cwiseMin(w.ub);
+  SolveStatus status = SolveStatus::Solved;
+  res.iterations = 0;
+  for (std::size_t k = 0; k < w.levels.size(); ++k) {
+    const EffectiveLevel& e = w.levels[k];
+    CascadeLevel& L = *cs.levels[k];
+    const Index mi = e.in_rows;
+    const auto Ek = w.E.middleRows(e.eq_begin, e.eq_rows);
+    const double lambda =
+        (e.source >= 0 && s.damping.mode == linalg::DampingMode::Constant) ? s.damping.lambda : 0.0;
+    L.H.topLeftCorner(n, n).noalias() = Ek.transpose() * Ek;
+    L.H.topLeftCorner(n, n).diagonal().array() += lambda * lambda;
+    L.H.bottomRightCorner(mi, mi).setIdentity();
+    L.g.head(n).noalias() = -Ek.transpose() * w.f.segment(e.eq_begin, e.eq_rows);
+    L.g.head(n) -= (lambda * lambda) * w.y;
+    // Higher levels: equality rows frozen at their current (optimal) values.
+    const Index n_eq = L.A.rows();
+    if (n_eq > 0) {
+      L.A.leftCols(n) = w.E.topRows(n_eq);
+      L.b.noalias() = w.E.topRows(n_eq) * w.y;
+    }
+    Index row = 0;
+    if (w.has_bounds) {
+      L.C.block(0, 0, n, n).setIdentity();
+      for (Index j = 0; j < n; ++j) {
+        L.l[j] = clip(w.lb[j]);
+        L.u[j] = clip(w.ub[j]);
+      }
+      row = n;
+    }
+    for (Index i = 0; i < e.in_begin; ++i, ++row) {
+      L.C.row(row).head(n) = w.C.row(i);
+      if (cs.frozen[static_cast<std::size_t>(i)]) {
+        L.l[row] = L.u[row] = w.C.row(i).dot(w.y);
+      } else {
+        L.l[row] = clip(w.lo[i]);
+        L.u[row] = clip(w.up[i]);
+      }
+    }
+    for (Index i = 0; i < mi; ++i, ++row) {
+      L.C.row(row).head(n) = w.C.row(e.in_begin + i);
+      L.C(row, n + i) = -1.0;
+      L.l[row] = clip(w.lo[e.in_begin + i]);
+      L.u[row] = clip(w.up[e.in_begin + i]);
+    }
+    L.qp.settings.eps_abs = s.cascade.eps_abs;
+    L.qp.settings.eps_rel = 0.0;
+    L.qp.settings.check_duality_gap = true;
+    L.qp.settings.eps_duality_gap_abs = s.cascade.eps_abs;
+    L.qp.settings.eps_duality_gap_rel = 0.0;
+    L.qp.settings.max_iter = s.cascade.max_iter;
+    L.qp.settings.verbose = false;
+    // Every level is feasible by construction (the previous level's solution satisfies its constraints);
+    // the frozen rows make the constraint matrices rank-deficient, which proxqp's infeasibility test
+    // misreads: turn that test off.
+    L.qp.settings.eps_primal_inf = 1e-30;
+    L.qp.settings.eps_dual_inf = 1e-30;
+    L.qp.settings.initial_guess = s.warm_start ? pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT
+                                               : pq::InitialGuessStatus::NO_INITIAL_GUESS;
+    if (!L.initialized) {
+      L.qp.init(L.H, L.g, L.A, L.b, L.C, L.l, L.u);
+      L.initialized = true;
+    } else {
+      L.qp.update(L.H, L.g, L.A, L.b, L.C, L.l, L.u, true);
+    }
+    L.qp.solve();
+    const auto st = L.qp.results.info.status;
+    if (st == pq::QPSolverOutput::PROXQP_MAX_ITER_REACHED) {
+      status = SolveStatus::MaxIterations;
+    } else if (st != pq::QPSolverOutput::PROXQP_SOLVED) {
+      status = SolveStatus::NumericalFailure;
+    }
+    if (L.qp.results.x.head(n).allFinite()) w.y = L.qp.results.x.head(n);
+    // Freeze this level's inequality rows whose optimal slack is non-zero.
+    for (Index i = 0; i < mi; ++i) {
+      const Index r = e.in_begin + i;
+      const double v = w.C.row(r).dot(w.y);
+      const double viol = v > w.up[r] ? v - w.up[r] : (v < w.lo[r] ? w.lo[r] - v : 0.0);
+      const double bnd = v > w.up[r] ? w.up[r] : w.lo[r];
+      cs.frozen[static_cast<std::size_t>(r)] = viol > s.slack_tol * (1.0 + std::abs(bnd)) ? 1 : 0;
+    }
+    const int it = static_cast<int>(L.qp.results.info.iter);
+    if (e.source >= 0) {
+      res.level_iterations[e.source] = it;
+      res.level_damping[e.source] = lambda;
+    }
+    res.iterations += it;
+  }
+  return status;
+}
+
+}  // namespace detail
+}  // namespace aeroqp::hqp

@@ -1,0 +1,149 @@
+// The hierarchical solvers from C++ (no Python): backends agree on small hierarchies, priorities hold,
+// statuses and typed errors.
+#include <random>
+
+#include "aeroqp/errors.hpp"
+#include "aeroqp/hqp/redundancy.hpp"
+#include "aeroqp/hqp/solver.hpp"
+#include "check.hpp"
+
+using namespace aeroqp::hqp;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+namespace {
+std::mt19937 rng(11);
+MatrixXd random(int m, int n) {
+  std::normal_distribution<double> g;
+  MatrixXd a(m, n);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) a(i, j) = g(rng);
+  return a;
+}
+
+template <typename F>
+bool throws(F f) {
+  try {
+    f();
+  } catch (const std::invalid_argument&) {
+    return true;
+  } catch (const std::out_of_range&) {
+    return true;
+  }
+  return false;
+}
+
+void test_backends_agree_on_equalities() {
+  for (int trial = 0; trial < 30; ++trial) {
+    const int n = 6 + trial % 4;
+    Problem p(n);
+    std::vector<MatrixXd> A;
+    std::vector<VectorXd> b;
+    for (int l = 0; l < 3; ++l) {
+      p.add_level();
+      A.push_back(random(2 + (trial + l) % 3, n));
+      b.push_back(random(A.back().rows(), 1));
+      p.add_equality(l, A.back(), b.back());
+    }
+    VectorXd x[4];
+    const Backend backends[] = {Backend::ActiveSet, Backend::Recursion, Backend::Cascade, Backend::Nsb};
+    for (int k = 0; k < 4; ++k) {
+      Settings s;
+      s.backend = backends[k];
+      x[k] = solve(p, s).x;
+    }
+    CHECK((x[0] - x[1]).norm() < 1e-9);
+    CHECK((x[0] - x[2]).norm() < 1e-5);
+    // Level 0 is met exactly by every backend (NSB included: it only differs below).
+    for (int k = 0; k < 4; ++k) CHECK((A[0] * x[k] - b[0]).norm() < 1e-8);
+  }
+}
+
+void test_inequalities_and_status() {
+  // Level 0: |x_i| <= 0.5; level 1: x_0 + x_1 = 3 (conflicts: best effort 1.0); level 2: x_2 >= 2 (infeasible).
+  Problem p(3);
+  p.add_level();
+  p.add_inequality(0, MatrixXd::Identity(3, 3), VectorXd::Constant(3, -0.5), VectorXd::Constant(3, 0.5));
+  p.add_level();
+  MatrixXd a(1, 3);
+  a << 1, 1, 0;
+  p.add_equality(1, a, VectorXd::Constant(1, 3.0));
+  p.add_level();
+  MatrixXd c(1, 3);
+  c << 0, 0, 1;
+  p.add_inequality(2, c, VectorXd::Constant(1, 2.0), VectorXd::Constant(1, INFINITY));
+  for (Backend b : {Backend::ActiveSet, Backend::Cascade}) {
+    Settings s;
+    s.backend = b;
+    const Results r = solve(p, s);
+    CHECK_NEAR(r.x[0], 0.5, 1e-7);
+    CHECK_NEAR(r.x[1], 0.5, 1e-7);
+    CHECK_NEAR(r.x[2], 0.5, 1e-7);
+    CHECK(r.level_status[0] == LevelStatus::Satisfied);
+    CHECK(r.level_status[1] == LevelStatus::BestEffort);
+    CHECK(r.level_status[2] == LevelStatus::Infeasible);
+    CHECK_NEAR(r.level_residual[1], 2.0, 1e-7);
+    CHECK_NEAR(r.level_residual[2], 1.5, 1e-7);
+    CHECK(r.active[0] == 1 && r.active[1] == 1 && r.active[2] == 1 && r.active[3] == -1);
+  }
+}
+
+void test_errors() {
+  Problem p(3);
+  CHECK(throws([&] { p.add_equality(0, MatrixXd::Identity(3, 3), VectorXd::Zero(3)); }));  // no level yet
+  p.add_level();
+  CHECK(throws([&] { p.add_equality(0, MatrixXd::Identity(2, 2), VectorXd::Zero(2)); }));
+  CHECK(throws([&] { p.add_equality(0, MatrixXd::Identity(3, 3), VectorXd::Zero(2)); }));
+  CHECK(throws([&] {
+    p.add_inequality(0, MatrixXd::Identity(3, 3), VectorXd::Ones(3), VectorXd::Zero(3));
+  }));
+  MatrixXd bad = MatrixXd::Identity(3, 3);
+  bad(1, 1) = NAN;
+  bool nonfinite = false;
+  try {
+    p.add_equality(0, bad, VectorXd::Zero(3));
+  } catch (const aeroqp::NonFiniteError&) {
+    nonfinite = true;
+  }
+  CHECK(nonfinite);
+  bool empty = false;
+  try {
+    Solver().solve(p);  // level 0 has no task
+  } catch (const aeroqp::EmptyLevelError&) {
+    empty = true;
+  }
+  CHECK(empty);
+  p.add_inequality(0, MatrixXd::Identity(3, 3), -VectorXd::Ones(3), VectorXd::Ones(3));
+  Solver s;
+  s.settings.backend = Backend::Recursion;
+  bool bounds = false;
+  try {
+    s.solve(p);
+  } catch (const aeroqp::BoundsError&) {
+    bounds = true;
+  }
+  CHECK(bounds);
+  CHECK(throws([] { backend_from_string("simplex"); }));
+}
+
+void test_algorithm1() {
+  MatrixXd J = MatrixXd::Zero(2, 5);
+  J(0, 0) = J(0, 2) = J(0, 3) = 1.0;  // vehicle DOF 0 aligned with joints 2, 3
+  J(1, 1) = J(1, 4) = 0.99;
+  VectorXd cost(5);
+  cost << INFINITY, INFINITY, locking_cost(false, 0.9, -1, 1), locking_cost(false, 0.1, -1, 1),
+      locking_cost(false, 0.0, -1, 1);
+  std::vector<std::int8_t> locked(5);
+  std::vector<Eigen::Index> scratch(5);
+  CHECK(select_locks(J, 0.95, cost, locked, scratch) == 3);
+  CHECK(!locked[0] && !locked[1] && locked[2] && locked[3] && locked[4]);
+}
+}  // namespace
+
+int main() {
+  test_backends_agree_on_equalities();
+  test_inequalities_and_status();
+  test_errors();
+  test_algorithm1();
+  return aeroqp_test::report("test_hqp");
+}

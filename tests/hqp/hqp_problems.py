@@ -1,0 +1,91 @@
+"""Seeded random hierarchies for the solver tests: generic, rank-deficient, conflicting, infeasible and
+degenerate levels, with and without variable bounds."""
+
+from __future__ import annotations
+
+import numpy as np
+from hqp_reference import Level
+
+import aeroqp as aq
+
+KINDS = ("generic", "rank_deficient", "conflicting", "infeasible", "degenerate")
+
+
+def _matrix(rng: np.random.Generator, m: int, n: int, rank: int | None = None) -> np.ndarray:
+    """m x n with singular values in [0.5, 2] (well-conditioned) or an exact lower rank."""
+    if m == 0:
+        return np.zeros((0, n))
+    r = min(m, n) if rank is None else rank
+    U = np.linalg.qr(rng.standard_normal((m, m)))[0][:, :r]
+    V = np.linalg.qr(rng.standard_normal((n, n)))[0][:, :r]
+    return U @ np.diag(rng.uniform(0.5, 2.0, r)) @ V.T
+
+
+def _inequality(rng: np.random.Generator, m: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    C = _matrix(rng, m, n)
+    center = rng.standard_normal(m)
+    lo = center - rng.uniform(0.05, 1.0, m)
+    up = center + rng.uniform(0.05, 1.0, m)
+    one_sided = rng.random(m) < 0.3
+    lo[one_sided & (rng.random(m) < 0.5)] = -np.inf
+    up[one_sided & ~np.isinf(lo)] = np.inf
+    return C, lo, up
+
+
+def random_hierarchy(seed: int, kind: str, bounds: bool):
+    """(n, levels, lb, ub) of the given kind."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 9))
+    levels: list[Level] = []
+    for _ in range(int(rng.integers(2, 5))):
+        me, mi = int(rng.integers(0, 4)), int(rng.integers(0, 4))
+        if me + mi == 0:
+            me = 1
+        E = _matrix(rng, me, n, rank=max(1, min(me, n) - 1) if kind == "rank_deficient" and me > 1 else None)
+        f = rng.standard_normal(me)
+        C, lo, up = _inequality(rng, mi, n)
+        if kind == "rank_deficient" and mi > 1:
+            C[-1] = C[0] - C[1] if mi > 2 else 2.0 * C[0]
+        levels.append(Level(E, f, C, lo, up, weight=rng.uniform(0.5, 2.0, me) if rng.random() < 0.3 else None))
+    if kind == "conflicting":
+        # A lower level asks the same rows as a higher one for different values.
+        top = levels[0]
+        E = top.E.copy() if top.E.shape[0] else _matrix(rng, 2, n)
+        levels.append(Level(E, rng.standard_normal(E.shape[0]), np.zeros((0, n)), np.zeros(0), np.zeros(0)))
+    if kind == "infeasible":
+        # An inequality level that cannot hold: c x >= 3 and c x <= -3 on the same direction.
+        c = rng.standard_normal(n)
+        levels.insert(int(rng.integers(0, len(levels))), Level(
+            np.zeros((0, n)), np.zeros(0), np.vstack([c, c]), np.array([3.0, -np.inf]), np.array([np.inf, -3.0])))
+    if kind == "degenerate":
+        # Duplicated rows, an inequality pinned (lower == upper), rows active at the same point, a zero row.
+        L = levels[0]
+        c = rng.standard_normal(n)
+        C = np.vstack([L.C, c, c, 2.0 * c, np.zeros(n)])
+        lo = np.concatenate([L.lower, [0.0, 0.0, -np.inf, -1.0]])
+        up = np.concatenate([L.upper, [0.0, np.inf, 0.0, 1.0]])
+        levels[0] = Level(L.E, L.f, C, lo, up, L.weight)
+        if len(levels) > 1 and levels[1].E.shape[0]:
+            E = np.vstack([levels[1].E, levels[1].E[:1]])
+            f = np.concatenate([levels[1].f, levels[1].f[:1] + 0.5])
+            w = None if levels[1].weight is None else np.concatenate([levels[1].weight, [1.0]])
+            levels[1] = Level(E, f, levels[1].C, levels[1].lower, levels[1].upper, w)
+    lb = ub = None
+    if bounds:
+        lb = -rng.uniform(0.3, 1.5, n)
+        ub = rng.uniform(0.3, 1.5, n)
+        if kind == "degenerate":
+            lb[0] = ub[0] = 0.25  # a fixed variable
+    return n, levels, lb, ub
+
+
+def build(n: int, levels: list[Level], lb, ub, **options) -> aq.HQP:
+    h = aq.HQP(n, lower=lb, upper=ub, **options)
+    for L in levels:
+        tasks = []
+        if L.E.shape[0]:
+            tasks.append(aq.Equality(L.E, L.f, weight=L.weight))
+        if L.C.shape[0]:
+            tasks.append(aq.Inequality(L.C, L.lower, L.upper))
+        h.add_level(tasks)
+    return h
