@@ -40,11 +40,22 @@ BACKENDS: tuple[str, ...] = ("auto", "active_set", "cascade", "recursion", "nsb"
 HqpResults = _core.HqpResults
 
 
-def _matrix(value: Any, what: str) -> np.ndarray:
+def _array(value: Any, what: str, kind: str) -> np.ndarray:
+    """``value`` as a float64 array with positive strides (bound by the C++ side without a copy)."""
     try:
-        a = np.asarray(value, dtype=np.float64)
+        a = np.asarray(value)
     except (TypeError, ValueError) as exc:
-        raise ShapeError(f"{what}: expected a 2-D array of floats ({exc})") from None
+        raise ShapeError(f"{what}: expected {kind} of real numbers ({exc})") from None
+    if a.dtype.kind not in "iuf":
+        raise ShapeError(f"{what}: expected {kind} of real numbers, got dtype {a.dtype}")
+    a = a.astype(np.float64, copy=False)
+    if any(s < 0 for s in a.strides):  # (a size-1 axis may carry a negative stride even when contiguous)
+        a = a.copy()
+    return a
+
+
+def _matrix(value: Any, what: str) -> np.ndarray:
+    a = _array(value, what, "a 2-D array")
     if a.ndim != 2:
         raise ShapeError(f"{what}: expected a 2-D array, got {a.ndim} dimension(s) of shape {a.shape}")
     return a
@@ -53,10 +64,7 @@ def _matrix(value: Any, what: str) -> np.ndarray:
 def _vector(value: Any, what: str, size: int | None = None, fill: float | None = None) -> np.ndarray:
     if value is None and fill is not None and size is not None:
         return np.full(size, fill)
-    try:
-        a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(f"{what}: expected a 1-D array of floats ({exc})") from None
+    a = _array(value, what, "a 1-D array")
     if a.ndim == 0 and size is not None:
         a = np.full(size, float(a))
     if a.ndim != 1:

@@ -80,6 +80,12 @@ const Results& Solver::solve(const Problem& p) {
     case Backend::Auto:
       break;
   }
+  if (!work_.y.allFinite()) {
+    // Overflow on extreme inputs (all finite, but products beyond double range): never return NaN or Inf.
+    work_.y.setZero();
+    if (work_.has_bounds) work_.y = work_.y.cwiseMax(work_.lb).cwiseMin(work_.ub);
+    results_.status = SolveStatus::NumericalFailure;
+  }
   detail::fill_results(p, settings, work_, results_);
   return results_;
 }

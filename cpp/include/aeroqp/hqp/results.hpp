@@ -15,7 +15,8 @@ enum class LevelStatus : std::uint8_t { Satisfied, BestEffort, Infeasible };
 const char* to_string(LevelStatus status);
 
 /// Solved; MaxIterations: an active-set or proxqp iteration cap was hit (x is the last feasible iterate);
-/// NumericalFailure: a backend reported a numerical problem (x is finite but not certified).
+/// NumericalFailure: a backend reported a numerical problem (x is finite but not certified), or the
+/// arithmetic overflowed on extreme inputs (x is then 0, or the point of the bounds closest to 0).
 enum class SolveStatus : std::uint8_t { Solved, MaxIterations, NumericalFailure };
 const char* to_string(SolveStatus status);
 
