@@ -49,7 +49,8 @@ void bind_hqp(py::module_& m) {
   py::class_<CascadeSettings>(m, "CascadeSettings", "proxqp accuracy of the reference cascade.")
       .def(py::init<>())
       .def_readwrite("eps_abs", &CascadeSettings::eps_abs)
-      .def_readwrite("max_iter", &CascadeSettings::max_iter);
+      .def_readwrite("max_iter", &CascadeSettings::max_iter)
+      .def_readwrite("max_iter_in", &CascadeSettings::max_iter_in);
   py::class_<Settings>(m, "HqpSettings", "Settings of the hierarchical solver (see aeroqp/hqp/settings.hpp).")
       .def(py::init<>())
       .def_readwrite("backend", &Settings::backend)

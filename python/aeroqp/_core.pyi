@@ -319,6 +319,7 @@ class RedundancySettings:
 class CascadeSettings:
     eps_abs: float
     max_iter: int
+    max_iter_in: int
     def __init__(self) -> None: ...
 
 class HqpSettings:

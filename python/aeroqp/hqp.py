@@ -331,7 +331,7 @@ class HQP:
         sigma_threshold), metric (n weights > 0), rank_tol, truncation, feasibility_tol, slack_tol,
         satisfied_tol, max_iterations, minimize_norm, warm_start, auto_max_variables, and dicts for
         activation (alpha, delta, gain, dt), redundancy (enabled, epsilon, main_level, lock_gain) and
-        cascade (eps_abs, max_iter)."""
+        cascade (eps_abs, max_iter, max_iter_in)."""
         s = self._solver.settings
         for key, value in options.items():
             if key == "damping":

@@ -125,6 +125,7 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
     L.qp.settings.eps_duality_gap_abs = s.cascade.eps_abs;
     L.qp.settings.eps_duality_gap_rel = 0.0;
     L.qp.settings.max_iter = s.cascade.max_iter;
+    L.qp.settings.max_iter_in = s.cascade.max_iter_in;
     L.qp.settings.verbose = false;
     // Every level is feasible by construction (the previous level's solution satisfies its constraints);
     // the frozen rows make the constraint matrices rank-deficient, which proxqp's infeasibility test

@@ -88,6 +88,7 @@ void validate(const Settings& s, Index n) {
   }
   require_pos(s.cascade.eps_abs, "cascade.eps_abs");
   if (s.cascade.max_iter < 1) throw BoundsError("settings.cascade.max_iter must be >= 1");
+  if (s.cascade.max_iter_in < 1) throw BoundsError("settings.cascade.max_iter_in must be >= 1");
   require_nonneg(s.activation.alpha, "activation.alpha");
   require_nonneg(s.activation.delta, "activation.delta");
   require_nonneg(s.activation.gain, "activation.gain");

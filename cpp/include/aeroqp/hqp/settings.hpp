@@ -45,7 +45,9 @@ struct RedundancySettings {
 /// Reference cascade (proxsuite dense proxqp per level).
 struct CascadeSettings {
   double eps_abs = 1e-10;  ///< proxqp absolute accuracy
-  int max_iter = 10000;    ///< proxqp iteration cap per level
+  int max_iter = 500;      ///< proxqp outer (augmented-Lagrangian) iterations per level
+  int max_iter_in = 100;   ///< proxqp inner iterations per outer one (its default 1500 lets a badly scaled
+                           ///< level run for minutes)
 };
 
 struct Settings {
