@@ -12,7 +12,7 @@ import platform
 import sys
 from pathlib import Path
 
-PIECES: tuple[str, ...] = ("kinematics", "carma")
+PIECES: tuple[str, ...] = ("kinematics", "carma", "hqp")
 
 
 def main(argv: list[str] | None = None) -> int:
