@@ -35,7 +35,7 @@ test-cpp:
 
 # pytest exits 5 when it collected no tests: that is a failure here, never a pass.
 test-py:
-	@$(VENV)/bin/pytest -q; rc=$$?; \
+	@AEROQP_BUILD_DIR=$(BUILD) $(VENV)/bin/pytest -q; rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing"; exit 1; fi; exit $$rc
 
 bench: install
