@@ -40,7 +40,7 @@ class ScenarioSpec:
 
 
 _REGISTRY: dict[str, ScenarioSpec] = {}
-_MODULES: tuple[str, ...] = ("carma_track", "carma_workspace", "grasp")
+_MODULES: tuple[str, ...] = ("carma_track", "carma_workspace", "grasp", "girona_pipe")
 HEADLINE: str | None = "carma-workspace"
 
 
