@@ -12,7 +12,7 @@ import platform
 import sys
 from pathlib import Path
 
-PIECES: tuple[str, ...] = ("kinematics", "carma", "hqp", "girona_pipe")
+PIECES: tuple[str, ...] = ("kinematics", "carma", "hqp", "girona_pipe", "seed000")
 
 
 def main(argv: list[str] | None = None) -> int:

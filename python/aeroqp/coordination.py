@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+import aeroqp as aq
 from aeroqp.behaviors.transitions import quintic_activation
 from aeroqp.errors import BoundsError, EmptyLevelError, NonFiniteError, UnknownNameError
 from aeroqp.force._checks import as_rotation, as_scalar, as_vector
@@ -238,8 +239,6 @@ class SafetySphereReplanner:
 
     def velocity(self, planned: FrameMotion, obstacles: np.ndarray) -> np.ndarray:
         """Re-planned absolute velocity [m/s] at the current position for the obstacles (k, 3) [m]."""
-        import aeroqp as aq
-
         if self.p_a is None:
             self.reset(planned.p)
         obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 3) if np.size(obstacles) else np.zeros((0, 3))
@@ -256,7 +255,7 @@ class SafetySphereReplanner:
         self.active = bool(rows)
         if not rows:
             return v_track
-        hqp = aq.HQP(3)
+        hqp = aq.HQP(3, backend="nsb")
         hqp.add_level([aq.Equality(np.array(rows), np.array(refs))])
         hqp.add_level([aq.Equality(np.eye(3), v_track)])
         return np.asarray(hqp.solve(), dtype=float)

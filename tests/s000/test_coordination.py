@@ -149,3 +149,30 @@ def test_bad_input():
         Formation({})
     with pytest.raises(BoundsError):
         QuinticSegment(np.zeros(3), np.ones(3), np.eye(3), np.eye(3), 0.0, 0.0)
+
+
+def test_safety_sphere_replanning_keeps_the_obstacle_out_and_returns_to_the_plan():
+    """Remark 4.1: the absolute frame goes around an obstacle on its straight path, then rejoins the plan."""
+    from aeroqp.coordination import SafetySphereReplanner
+
+    dt, radius = 0.02, 1.0
+    seg = QuinticSegment([0.0, 0.0, 2.0], [8.0, 0.0, 2.0], np.eye(3), np.eye(3), t0=0.0, duration=16.0)
+    obstacle = np.array([[4.0, 0.15, 2.0]])  # slightly off the path: the NSB can slide around it
+    planner = SafetySphereReplanner(radius, dt, gain_track=1.0, gain_avoid=5.0)
+    planner.reset(seg(0.0).p)
+    clearance, deviation, active = [], [], []
+    for k in range(int(24.0 / dt)):
+        planned = seg(k * dt)
+        out = planner.step(planned, obstacle)
+        clearance.append(np.linalg.norm(out.p - obstacle[0]))
+        deviation.append(np.linalg.norm(out.p - planned.p))
+        active.append(planner.active)
+        np.testing.assert_allclose(out.R, planned.R)  # the formation orientation is kept
+    assert min(clearance) > radius - 0.05  # the sphere keeps the obstacle out (one-step activation lag)
+    assert any(active) and max(deviation) > 0.3  # the plan was actually modified
+    assert deviation[-1] < 1e-3  # and rejoined after the obstacle
+    free = SafetySphereReplanner(radius, dt)
+    free.reset(seg(0.0).p)
+    for k in range(50):
+        out = free.step(seg(k * dt), np.zeros((0, 3)))
+        np.testing.assert_allclose(out.p, seg(k * dt).p, atol=3e-3)  # Euler lag dt a / (2 gain)

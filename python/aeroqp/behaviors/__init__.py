@@ -8,6 +8,7 @@ from aeroqp.behaviors.compound import (
     MJL_EEC,
     PREDEFINED,
     CompoundBehavior,
+    CompoundHierarchy,
 )
 from aeroqp.behaviors.supervisor import (
     Atoms,
@@ -33,6 +34,7 @@ __all__ = [
     "Automaton",
     "CheckReport",
     "CompoundBehavior",
+    "CompoundHierarchy",
     "EEC_MJL",
     "ELEMENTARY_BEHAVIORS",
     "FOV_MJL",

@@ -1,15 +1,20 @@
 """Compound behaviors: elementary behaviors in a fixed priority order (seed 000 section V-B).
 
 A compound behavior is an ordered tuple of levels, level 0 the highest priority; each level names one or
-more elementary behaviors (the C++ tasks of :mod:`aeroqp.tasks`). The NSB composition of seed 000 eq 13
-is the hierarchical solver's job (:class:`aeroqp.HQP`); this module only fixes *which* behaviors sit on
-*which* level, so that the supervisor can switch between the allowed combinations.
+more elementary behaviors (the C++ tasks of :mod:`aeroqp.tasks`). :class:`CompoundHierarchy` maps one
+onto the levels of an :class:`aeroqp.HQP`, whose ``"nsb"`` backend does the null-space-based composition of
+seed 000 eq 13 with the eq 12 compensation; the supervisor switches between such hierarchies.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
+import numpy as np
+
+import aeroqp as aq
 from aeroqp.errors import EmptyLevelError, ModelError, UnknownNameError
 
 ELEMENTARY_BEHAVIORS: tuple[str, ...] = ("EEC", "FoV", "IV", "MJL")
@@ -68,3 +73,53 @@ FOV_MJL = CompoundBehavior.parse("FoV+MJL")
 IV_FOV_MJL = CompoundBehavior.parse("IV+FoV+MJL")
 
 PREDEFINED: dict[str, CompoundBehavior] = {b.name: b for b in (EEC_MJL, MJL_EEC, FOV_MJL, IV_FOV_MJL)}
+
+
+class CompoundHierarchy:
+    """A compound behavior mapped onto the levels of one :class:`aeroqp.HQP`, built once, refreshed per cycle.
+
+    behavior: the compound behavior; its level k becomes HQP level k.
+    tasks: elementary behavior name -> kernel task (:mod:`aeroqp.tasks`), updated by the caller each cycle
+        (``task.update(robot.core_data)``); equality tasks give ``J zeta_dot = target_velocity``, inequality
+        tasks ``velocity_lower <= J zeta_dot <= velocity_upper``, both with full-model Jacobians.
+    robot: the :class:`aeroqp.VehicleManipulator` (actuated / non-actuated columns, seed 000 eq 5).
+    backend: the HQP backend; ``"nsb"`` is the paper's null-space-based composition (seed 000 eq 13).
+    compensate: move J_u zeta_u_dot of the measured non-actuated rates to the right-hand side (seed 000
+        eq 12); without it the non-actuated motion is ignored.
+    """
+
+    def __init__(self, behavior: CompoundBehavior, tasks: Mapping[str, Any], robot: Any, *,
+                 backend: str = "nsb", compensate: bool = True):
+        missing = [name for name in behavior.elementary if name not in tasks]
+        if missing:
+            raise UnknownNameError(f"tasks: no task for {missing} of {behavior.name!r}; given: {sorted(tasks)}")
+        self.behavior = behavior
+        self.compensate = compensate
+        self._n_u = robot.n_dof - robot.n_actuated
+        self.hqp = aq.HQP(robot.n_actuated, backend=backend, n_full=robot.n_dof,
+                          actuated=[int(i) for i in robot.actuated_indices])
+        self._rows: list[tuple[Any, Any]] = []
+        for level in behavior.levels:
+            rows = []
+            for name in level:
+                task = tasks[name]
+                if task.kind == aq.tasks.TaskKind.Equality:
+                    row = aq.Equality(task.jacobian, task.target_velocity, name=name)
+                else:
+                    row = aq.Inequality(task.jacobian, task.velocity_lower, task.velocity_upper, name=name)
+                rows.append(row)
+                self._rows.append((task, row))
+            self.hqp.add_level(rows)
+
+    def solve(self, zeta_u_dot: np.ndarray) -> np.ndarray:
+        """Reference velocity of the controlled variables (n_actuated,) from the tasks' current rows.
+
+        zeta_u_dot: measured non-actuated rates (n_dof - n_actuated,), used only with ``compensate``.
+        """
+        for task, row in self._rows:
+            if isinstance(row, aq.Equality):
+                row.update(A=task.jacobian, b=task.target_velocity)
+            else:
+                row.update(C=task.jacobian, lower=task.velocity_lower, upper=task.velocity_upper)
+        self.hqp.set_unactuated_velocity(zeta_u_dot if self.compensate else np.zeros(self._n_u))
+        return np.asarray(self.hqp.solve(), dtype=float)

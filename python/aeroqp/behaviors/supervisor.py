@@ -187,38 +187,35 @@ def paper_automaton(functional: CompoundBehavior, *, inter_vehicle: bool) -> Aut
     s_mjl = state(mjl + fb_levels, {"MJL"})
     states = [s_fun, s_mjl]
     n_fun, n_mjl = s_fun.name, s_mjl.name
-    T = Transition
     if not inter_vehicle:
-        transitions = [
-            T(n_fun, n_mjl, lambda r: r.r1, "R1"),
-            T(n_fun, n_fun, lambda r: not r.r1, "not R1"),
-            T(n_mjl, n_fun, lambda r: r.r2, "R2"),
-            T(n_mjl, n_mjl, lambda r: not r.r2, "not R2"),
-        ]
+        transitions = [*_edges(n_fun, ("r1",), {(False,): n_fun, (True,): n_mjl}),
+                       *_edges(n_mjl, ("r2",), {(False,): n_mjl, (True,): n_fun})]
         return Automaton(states, n_fun, transitions)
     s_iv = state(iv + fb_levels + mjl, {"IV"})
     s_both = state(iv + mjl + fb_levels, {"IV", "MJL"})
     states += [s_iv, s_both]
     n_iv, n_both = s_iv.name, s_both.name
+    F, T = False, True
+    # seed 000 Fig. 8 with R1-R4: (raise/drop IV rule, raise/drop MJL rule) -> next state, for every source
     transitions = [
-        T(n_fun, n_fun, lambda r: not r.r3 and not r.r1, "not R3 and not R1"),
-        T(n_fun, n_mjl, lambda r: not r.r3 and r.r1, "not R3 and R1"),
-        T(n_fun, n_iv, lambda r: r.r3 and not r.r1, "R3 and not R1"),
-        T(n_fun, n_both, lambda r: r.r3 and r.r1, "R3 and R1"),
-        T(n_mjl, n_mjl, lambda r: not r.r3 and not r.r2, "not R3 and not R2"),
-        T(n_mjl, n_fun, lambda r: not r.r3 and r.r2, "not R3 and R2"),
-        T(n_mjl, n_both, lambda r: r.r3 and not r.r2, "R3 and not R2"),
-        T(n_mjl, n_iv, lambda r: r.r3 and r.r2, "R3 and R2"),
-        T(n_iv, n_iv, lambda r: not r.r4 and not r.r1, "not R4 and not R1"),
-        T(n_iv, n_both, lambda r: not r.r4 and r.r1, "not R4 and R1"),
-        T(n_iv, n_fun, lambda r: r.r4 and not r.r1, "R4 and not R1"),
-        T(n_iv, n_mjl, lambda r: r.r4 and r.r1, "R4 and R1"),
-        T(n_both, n_both, lambda r: not r.r4 and not r.r2, "not R4 and not R2"),
-        T(n_both, n_iv, lambda r: not r.r4 and r.r2, "not R4 and R2"),
-        T(n_both, n_mjl, lambda r: r.r4 and not r.r2, "R4 and not R2"),
-        T(n_both, n_fun, lambda r: r.r4 and r.r2, "R4 and R2"),
+        *_edges(n_fun, ("r3", "r1"), {(F, F): n_fun, (F, T): n_mjl, (T, F): n_iv, (T, T): n_both}),
+        *_edges(n_mjl, ("r3", "r2"), {(F, F): n_mjl, (F, T): n_fun, (T, F): n_both, (T, T): n_iv}),
+        *_edges(n_iv, ("r4", "r1"), {(F, F): n_iv, (F, T): n_both, (T, F): n_fun, (T, T): n_mjl}),
+        *_edges(n_both, ("r4", "r2"), {(F, F): n_both, (F, T): n_iv, (T, F): n_mjl, (T, T): n_fun}),
     ]
     return Automaton(states, n_fun, transitions)
+
+
+def _edges(source: str, rules: tuple[str, ...], targets: dict[tuple[bool, ...], str]) -> list[Transition]:
+    """One explicit edge per combination of ``rules`` (names of :class:`Rules` fields) leaving ``source``."""
+
+    def guard(values: tuple[bool, ...]) -> Callable[[Rules], bool]:
+        return lambda r: tuple(getattr(r, name) for name in rules) == values
+
+    return [Transition(source, target, guard(values),
+                       " and ".join(name.upper() if v else f"not {name.upper()}" for name, v in zip(rules, values,
+                                                                                                  strict=True)))
+            for values, target in targets.items()]
 
 
 @dataclass

@@ -16,6 +16,7 @@ import numpy as np
 
 from aeroqp.errors import BoundsError, ShapeError
 from aeroqp.force._checks import as_scalar, as_vector
+from aeroqp.planning.quintic import evaluate_quintic, quintic_coefficients
 
 
 def _positive_vector(value: float | np.ndarray, n: int, what: str) -> np.ndarray:
@@ -93,8 +94,11 @@ class VelocityScalingFilter:
         return self.velocity.copy()
 
 
+_REST_TO_REST = quintic_coefficients(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0)  # 10 s^3 - 15 s^4 + 6 s^5
+
+
 def quintic_activation(s: float) -> tuple[float, float, float]:
-    """The quintic profile h(s) = 10 s^3 - 15 s^4 + 6 s^5 clipped to s in [0, 1], with dh/ds and d2h/ds2.
+    """The rest-to-rest quintic h(s) = 10 s^3 - 15 s^4 + 6 s^5 on s clipped to [0, 1], with dh/ds, d2h/ds2.
 
     h rises from 0 to 1 with zero first and second derivatives at both ends (C2 once clipped).
     """
@@ -102,9 +106,8 @@ def quintic_activation(s: float) -> tuple[float, float, float]:
         return 0.0, 0.0, 0.0
     if s >= 1.0:
         return 1.0, 0.0, 0.0
-    s2 = s * s
-    return (s2 * s * (10.0 + s * (-15.0 + 6.0 * s)), 30.0 * s2 * (1.0 - s) ** 2,
-            60.0 * s * (1.0 - s) * (1.0 - 2.0 * s))
+    h, dh, ddh = evaluate_quintic(_REST_TO_REST, s)
+    return float(h), float(dh), float(ddh)
 
 
 class ActivationBlend:

@@ -71,14 +71,14 @@ class WindGust:
     def sample(self, dt_s: float, n: int) -> np.ndarray:
         """Advance the gust by ``n`` steps of ``dt_s`` [s] (exact discretisation); wind velocities (n, 3) [m/s]."""
         a = math.exp(-dt_s / self.tau)
-        noise = self.sigma * math.sqrt(1.0 - a * a) * self.rng.standard_normal((n, 3))
-        out = np.empty((n, 3))
-        gust = self.gust
-        for k in range(n):
-            gust = a * gust + noise[k]
-            out[k] = gust
-        self.gust = gust
-        return self.mean + out
+        noise = (self.sigma * math.sqrt(1.0 - a * a) * self.rng.standard_normal((n, 3))).tolist()
+        gx, gy, gz = self.gust.tolist()
+        out = []
+        for nx, ny, nz in noise:
+            gx, gy, gz = a * gx + nx, a * gy + ny, a * gz + nz
+            out.append((gx, gy, gz))
+        self.gust = np.array([gx, gy, gz])
+        return self.mean + np.array(out)
 
 
 def attitude_from_thrust(f_world: tuple[float, float, float], yaw: float) -> tuple[float, float]:

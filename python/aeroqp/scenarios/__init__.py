@@ -40,7 +40,7 @@ class ScenarioSpec:
 
 
 _REGISTRY: dict[str, ScenarioSpec] = {}
-_MODULES: tuple[str, ...] = ("carma_track", "carma_workspace", "grasp", "girona_pipe")
+_MODULES: tuple[str, ...] = ("carma_track", "carma_workspace", "grasp", "girona_pipe", "arcas_fov")
 HEADLINE: str | None = "carma-workspace"
 
 
