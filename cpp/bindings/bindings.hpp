@@ -15,4 +15,5 @@ void bind_tasks(py::module_& m);
 void bind_planning(py::module_& m);
 void bind_linalg(py::module_& m);
 void bind_hqp(py::module_& m);
+void bind_control(py::module_& m);
 }  // namespace aeroqp::bindings

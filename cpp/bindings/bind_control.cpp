@@ -1,0 +1,268 @@
+// Python bindings of the control step (aeroqp/control/*.hpp): aeroqp._core.ControlStep and
+// ActuationLimits. The step shares ownership of its KinematicsModel (a shared_ptr holder); each task added
+// to it is kept alive by the step (py::keep_alive), so no raw pointer outlives its Python owner. update,
+// solve and step release the GIL; their array arguments are mapped without copies (arrays.hpp).
+#include <cstring>
+
+#include <pybind11/numpy.h>
+
+#include "aeroqp/control/control_step.hpp"
+#include "aeroqp/errors.hpp"
+#include "arrays.hpp"
+#include "bindings.hpp"
+
+namespace aeroqp::bindings {
+
+namespace {
+using control::ActuationLimits;
+using control::ControlStep;
+using control::LimitPlacement;
+using kinematics::Model;
+
+std::shared_ptr<const Model> shared_model(const py::object& obj) {
+  if (py::isinstance<Model>(obj)) return obj.cast<std::shared_ptr<Model>>();
+  if (py::hasattr(obj, "core_model")) return obj.attr("core_model").cast<std::shared_ptr<Model>>();
+  throw ModelError("model: expected a KinematicsModel or an object with a core_model (VehicleManipulator)");
+}
+
+hqp::TaskId task_id(const py::tuple& t) {
+  if (t.size() != 2) throw ShapeError("task: expected a (level, index) pair");
+  return {t[0].cast<int>(), t[1].cast<int>()};
+}
+
+py::tuple id_tuple(hqp::TaskId id) { return py::make_tuple(id.level, id.task); }
+
+py::array_t<double> copy_vector(const Eigen::VectorXd& v) {
+  py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
+  std::memcpy(out.mutable_data(), v.data(), static_cast<std::size_t>(v.size()) * sizeof(double));
+  return out;
+}
+
+/// A 4 x 4 float64 pose from any NumPy layout (C- or F-ordered, strided) without going through a converted
+/// copy: entries read through the array's strides.
+Eigen::Matrix4d pose_matrix(const py::handle& obj, const char* what) {
+  py::object keep;
+  using Array = py::array_t<double, py::array::forcecast>;
+  keep = Array::check_(obj) ? py::reinterpret_borrow<py::object>(obj) : converted<Array>(obj, what);
+  if (!keep) {
+    PyErr_Clear();
+    throw ShapeError(std::string(what) + ": expected a 4 x 4 float64 array");
+  }
+  const auto a = py::reinterpret_borrow<py::array_t<double>>(keep);
+  if (a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4) {
+    throw ShapeError(std::string(what) + ": expected a 4 x 4 array");
+  }
+  const auto v = a.unchecked<2>();
+  Eigen::Matrix4d T;
+  for (py::ssize_t r = 0; r < 4; ++r)
+    for (py::ssize_t c = 0; c < 4; ++c) T(r, c) = v(r, c);
+  return T;
+}
+
+Eigen::Matrix<double, 6, 1> twist_vector(const py::handle& obj) {
+  if (obj.is_none()) return Eigen::Matrix<double, 6, 1>::Zero();
+  py::object keep;
+  const auto v = input_vector(obj, keep, "twist");
+  require_shape("twist", v.size(), 1, 6, 1);
+  return v;
+}
+
+Eigen::VectorXd optional_vector(const py::handle& obj, const char* what) {
+  if (obj.is_none()) return {};
+  py::object keep;
+  return input_vector(obj, keep, what);
+}
+}  // namespace
+
+void bind_control(py::module_& m) {
+  py::enum_<LimitPlacement>(m, "LimitPlacement")
+      .value("none", LimitPlacement::None)
+      .value("variable_bounds", LimitPlacement::VariableBounds)
+      .value("level", LimitPlacement::Level);
+
+  py::class_<ActuationLimits>(m, "ActuationLimits",
+                              "Joint position and velocity limits of the actuated DOF as velocity bounds: "
+                              "lower = clamp(gain (q_min - q), -v_max, v_max), upper = max(lower, min(v_max, "
+                              "gain (q_max - q))); n_actuated entries in actuated order.")
+      .def_readonly_static("DEFAULT_POSITION_GAIN", &ActuationLimits::kDefaultPositionGain)
+      .def_property_readonly("size", &ActuationLimits::size)
+      .def(
+          "set_position_limits",
+          [](ActuationLimits& l, const py::handle& lo, const py::handle& hi) {
+            py::object k1, k2;
+            l.set_position_limits(input_vector(lo, k1, "q_min"), input_vector(hi, k2, "q_max"));
+          },
+          py::arg("q_min"), py::arg("q_max"))
+      .def(
+          "set_velocity_limits",
+          [](ActuationLimits& l, const py::handle& v) {
+            py::object k;
+            l.set_velocity_limits(input_vector(v, k, "v_max"));
+          },
+          py::arg("v_max"))
+      .def_property("position_gain", &ActuationLimits::position_gain, &ActuationLimits::set_position_gain)
+      .def_property_readonly("position_lower", &ActuationLimits::position_lower)
+      .def_property_readonly("position_upper", &ActuationLimits::position_upper)
+      .def_property_readonly("velocity_limit", &ActuationLimits::velocity_limit)
+      .def_property_readonly("lower", &ActuationLimits::lower, "Velocity lower bounds of the last update.")
+      .def_property_readonly("upper", &ActuationLimits::upper, "Velocity upper bounds of the last update.");
+
+  const auto ref = py::return_value_policy::reference_internal;
+  py::class_<ControlStep>(m, "ControlStep",
+                          "Kinematics + tasks + hierarchy + solver workspace: step(zeta, zeta_u_dot) updates "
+                          "the kinematics and every task, writes them into the hierarchy in place and solves "
+                          "(allocation-free once sized, GIL released). See aeroqp/control/control_step.hpp.")
+      .def(py::init([](const py::object& model, const hqp::Settings& settings) {
+             return new ControlStep(shared_model(model), settings);
+           }),
+           py::arg("model"), py::arg("settings") = hqp::Settings())
+      .def_property_readonly("n", &ControlStep::n)
+      .def_property_readonly("n_dof", [](const ControlStep& s) { return s.model().n_dof(); })
+      .def_property_readonly("num_levels", &ControlStep::num_levels)
+      .def_property_readonly("model",
+                             [](const ControlStep& s) { return std::const_pointer_cast<Model>(s.shared_model()); })
+      .def_property_readonly("data", &ControlStep::data, ref)
+      .def_property(
+          "settings", [](ControlStep& s) -> hqp::Settings& { return s.settings(); },
+          [](ControlStep& s, const hqp::Settings& v) { s.settings() = v; }, ref)
+      .def_property_readonly("limits", py::overload_cast<>(&ControlStep::limits), ref)
+      .def_property_readonly("limit_placement", &ControlStep::limit_placement)
+      .def("add_level", &ControlStep::add_level)
+      .def(
+          "add_task",
+          [](ControlStep& s, int level, tasks::Task& task) { return id_tuple(s.add_task(level, task)); },
+          py::arg("level"), py::arg("task"), py::keep_alive<1, 3>())
+      .def("check_task", &ControlStep::check_task, py::arg("task"),
+           "Raises what add_task would (ModelError: another model; ShapeError: already added).")
+      .def(
+          "set_weight",
+          [](ControlStep& s, const tasks::Task& task, const py::handle& w) {
+            py::object k;
+            s.set_weight(task, input_vector(w, k, "weight"));
+          },
+          py::arg("task"), py::arg("weight"))
+      .def(
+          "set_weight",
+          [](ControlStep& s, const py::tuple& id, const py::handle& w) {
+            py::object k;
+            s.set_weight(task_id(id), input_vector(w, k, "weight"));
+          },
+          py::arg("task"), py::arg("weight"))
+      .def(
+          "set_pose_target",
+          [](ControlStep& s, tasks::EndEffectorConfiguration& task, const py::handle& T, const py::handle& twist) {
+            s.set_pose_target(task, pose_matrix(T, "T_world_desired"), twist_vector(twist));
+          },
+          py::arg("task"), py::arg("T_world_desired"), py::arg("twist") = py::none(),
+          "End-effector target pose (4 x 4) and twist [v; w] (6, world; None: zero) of a task of this step.")
+      .def(
+          "set_reference",
+          [](ControlStep& s, tasks::SelectionTask& task, const py::handle& ref, const py::handle& rate) {
+            py::object k1, k2;
+            const auto r = input_vector(ref, k1, "reference");
+            if (rate.is_none()) {
+              s.set_reference(task, r);
+            } else {
+              s.set_reference(task, r, input_vector(rate, k2, "rate"));
+            }
+          },
+          py::arg("task"), py::arg("reference"), py::arg("rate") = py::none(),
+          "Reference (and optionally its rate, the feed-forward) of a selection task of this step.")
+      .def(
+          "set_gain_scale",
+          [](ControlStep& s, const tasks::Task& task, const py::handle& v) {
+            py::object k;
+            s.set_gain_scale(task, input_vector(v, k, "scale"));
+          },
+          py::arg("task"), py::arg("scale"))
+      .def(
+          "add_equality",
+          [](ControlStep& s, int level, const py::handle& A, const py::handle& b, const py::handle& weight,
+             const std::string& name) {
+            py::object k1, k2;
+            const Eigen::VectorXd w = optional_vector(weight, "weight");
+            return id_tuple(s.add_equality(level, input_matrix(A, k1, "A"), input_vector(b, k2, "b"), w, name));
+          },
+          py::arg("level"), py::arg("A"), py::arg("b"), py::arg("weight") = py::none(), py::arg("name") = "")
+      .def(
+          "add_inequality",
+          [](ControlStep& s, int level, const py::handle& C, const py::handle& lo, const py::handle& hi,
+             const std::string& name) {
+            py::object k1, k2, k3;
+            return id_tuple(s.add_inequality(level, input_matrix(C, k1, "C"), input_vector(lo, k2, "lower"),
+                                             input_vector(hi, k3, "upper"), name));
+          },
+          py::arg("level"), py::arg("C"), py::arg("lower"), py::arg("upper"), py::arg("name") = "")
+      .def(
+          "set_matrix",
+          [](ControlStep& s, const py::tuple& id, const py::handle& M) {
+            py::object k;
+            s.set_matrix(task_id(id), input_matrix(M, k, "matrix"));
+          },
+          py::arg("task"), py::arg("matrix"))
+      .def(
+          "set_target",
+          [](ControlStep& s, const py::tuple& id, const py::handle& b) {
+            py::object k;
+            s.set_target(task_id(id), input_vector(b, k, "b"));
+          },
+          py::arg("task"), py::arg("b"))
+      .def(
+          "set_bounds",
+          [](ControlStep& s, const py::tuple& id, const py::handle& lo, const py::handle& hi) {
+            py::object k1, k2;
+            s.set_bounds(task_id(id), input_vector(lo, k1, "lower"), input_vector(hi, k2, "upper"));
+          },
+          py::arg("task"), py::arg("lower"), py::arg("upper"))
+      .def("limits_as_bounds", &ControlStep::limits_as_bounds)
+      .def(
+          "add_limits", [](ControlStep& s, int level) { return id_tuple(s.add_limits(level)); }, py::arg("level"))
+      .def(
+          "update",
+          [](ControlStep& s, const py::handle& zeta) {
+            py::object k;
+            const auto z = input_vector(zeta, k, "zeta");
+            py::gil_scoped_release release;
+            s.update(z);
+          },
+          py::arg("zeta"), "Kinematics at zeta (n_dof), every task and the limits, into the hierarchy.")
+      .def(
+          "solve",
+          [](ControlStep& s, const py::handle& zeta_u_dot) {
+            py::object k;
+            if (zeta_u_dot.is_none()) {
+              py::gil_scoped_release release;
+              s.solve();
+            } else {
+              const auto u = input_vector(zeta_u_dot, k, "zeta_u_dot");
+              py::gil_scoped_release release;
+              s.solve(u);
+            }
+            return copy_vector(s.command());
+          },
+          py::arg("zeta_u_dot") = py::none(),
+          "Solves with the non-actuated velocities zeta_u_dot (None: zero); returns zeta_c_dot (n,).")
+      .def(
+          "step",
+          [](ControlStep& s, const py::handle& zeta, const py::handle& zeta_u_dot) {
+            py::object k1, k2;
+            const auto z = input_vector(zeta, k1, "zeta");
+            if (zeta_u_dot.is_none()) {
+              py::gil_scoped_release release;
+              s.step(z);
+            } else {
+              const auto u = input_vector(zeta_u_dot, k2, "zeta_u_dot");
+              py::gil_scoped_release release;
+              s.step(z, u);
+            }
+            return copy_vector(s.command());
+          },
+          py::arg("zeta"), py::arg("zeta_u_dot") = py::none(),
+          "update(zeta) then solve(zeta_u_dot); returns the actuated velocity command zeta_c_dot (n,).")
+      .def_property_readonly("results", &ControlStep::results, ref)
+      .def_property_readonly("command", [](const ControlStep& s) { return copy_vector(s.command()); })
+      .def_property_readonly("zeta_dot", [](const ControlStep& s) { return copy_vector(s.zeta_dot()); })
+      .def("reset", &ControlStep::reset);
+}
+
+}  // namespace aeroqp::bindings
