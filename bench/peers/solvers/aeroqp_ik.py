@@ -1,19 +1,21 @@
-"""aeroqp through its fastest public Python path on main: kinematics, C++ tasks and the strict HQP.
+"""aeroqp through its one-call control step, ``aq.ControlStep`` (kinematics, C++ tasks and the strict HQP).
 
-Per step: C++ forward kinematics of zeta = [x, y, z, yaw, 0, 0, q_arm] (``_core.forward_kinematics`` on
-the model's ``core_model`` / ``core_data``, the hot path :mod:`aeroqp.robot` documents); the C++ tasks of
-:mod:`aeroqp.tasks` refreshed on it (end-effector configuration with quaternion error, vehicle yaw, arm
-posture: full-model Jacobians and velocity-level targets); the limit bounds of
-:func:`peers.problem.position_limit_bounds`; one ``aq.HQP.solve``: the joint position/velocity limits as hard
-variable bounds (above every level), then EE > yaw > posture as three strict levels. The tasks carry the
-full-model Jacobian; the HQP keeps the actuated columns (roll and pitch are passive, at rest here).
+Per step, two calls into C++: the end-effector target (``ControlStep.set_pose_target``), then
+``ControlStep.step(zeta)``, which runs the forward kinematics of zeta = [x, y, z, yaw, 0, 0, q_arm], updates
+the C++ tasks of :mod:`aeroqp.tasks` (end-effector configuration with quaternion error, vehicle yaw, arm
+posture: full-model Jacobians and velocity-level targets) and the actuation limits, writes them into the
+hierarchy in place and solves, with the GIL released. The joint position and velocity limits are
+``aq.Limits`` with the benchmark's numbers: ``clamp(g (lower - q), -vmax, vmax) <= v <= min(vmax, g (upper -
+q))`` with g = LIMIT_GAIN / dt, the bounds of :func:`peers.problem.position_limit_bounds` while q is within
+its limits (always here); by default hard variable bounds above EE > yaw > posture (``limits="bounds"``),
+or an inequality level on top (``limits="level"``, the 4-level form). The tasks carry the full-model
+Jacobian; the step keeps the actuated columns (roll and pitch are passive, at rest here).
 
 Orientation gain: aeroqp's end-effector error is seed 000 eq 15's quaternion vector part,
-|eps| = sin(theta / 2), so the task's rotational rows are scaled by 2 to give the same small-angle gain
-(GAIN_EE_PER_S per radian) as the other solvers' angle-axis errors.
+|eps| = sin(theta / 2), so the task's rotational rows get a gain scale of ROTATION_GAIN_SCALE to give the same
+small-angle gain (GAIN_EE_PER_S per radian) as the other solvers' angle-axis errors.
 
-This module is the only place that knows how aeroqp is driven: replacing this class by aeroqp's one-call
-control step changes nothing else in the benchmark.
+This module is the only place that knows how aeroqp is driven.
 """
 
 from __future__ import annotations
@@ -21,58 +23,50 @@ from __future__ import annotations
 import numpy as np
 
 import aeroqp as aq
-from aeroqp import _core, tasks
+from aeroqp import tasks
 
 from .. import problem as P
 from ..harness import SolverUnavailable
 from ..problem import Problem
 
-if not hasattr(aq, "HQP"):
-    raise SolverUnavailable("this aeroqp has no aq.HQP (the strict hierarchical QP kernel)")
+if not hasattr(aq, "ControlStep"):
+    raise SolverUnavailable("this aeroqp has no aq.ControlStep (the one-call control step)")
+
+ROTATION_GAIN_SCALE = 2.0
+"""Gain scale of the end-effector task's rotational rows: sin(theta / 2) ~ theta / 2 (seed 000 eq 15)."""
+LIMIT_PLACEMENTS: tuple[str, ...] = ("bounds", "level")
 
 
 class AeroqpIK:
-    """Limits (variable bounds) > EE pose > yaw > posture, one ``HQP.solve`` per step."""
+    """Limits (variable bounds or a top inequality level) > EE pose > yaw > posture, one step call."""
 
-    def __init__(self, problem: Problem) -> None:
+    def __init__(self, problem: Problem, limits: str = "bounds") -> None:
+        if limits not in LIMIT_PLACEMENTS:
+            raise ValueError(f"limits: unknown placement {limits!r}; known: {', '.join(LIMIT_PLACEMENTS)}")
         self.problem = problem
         robot = aq.models.load(problem.robot)
-        self.model, self.data = robot.core_model, robot.core_data
         self.actuated = robot.actuated_indices
         self.zeta = np.zeros(robot.n_dof)
-        self.zeta[self.actuated] = problem.q0
         self.ee = tasks.EndEffectorConfiguration(robot, robot.ee_frame, P.GAIN_EE_PER_S)
-        self.yaw = tasks.VehicleYaw(robot, P.GAIN_YAW_PER_S)
-        self.yaw.set_reference(problem.q0[3:4])
-        self.posture = tasks.ArmPosture(robot, P.GAIN_POSTURE_PER_S)
-        self.posture.set_reference(problem.q0[problem.arm_slice])
-        self.ee_row_scale = np.array([1.0, 1.0, 1.0, 2.0, 2.0, 2.0])
-        self.ee_target = np.empty(6)
-        _core.forward_kinematics(self.model, self.data, self.zeta)
-        self.ee.set_target(problem.T_world_ee0)
-        for task in (self.ee, self.yaw, self.posture):
-            task.update(self.data)
-        self.ee_level = aq.Equality(self.ee.jacobian, self.ee.target_velocity)
-        self.yaw_level = aq.Equality(self.yaw.jacobian, self.yaw.target_velocity)
-        self.posture_level = aq.Equality(self.posture.jacobian, self.posture.target_velocity)
-        self.hqp = aq.HQP(problem.n, n_full=robot.n_dof, actuated=self.actuated)
-        for level in (self.ee_level, self.yaw_level, self.posture_level):
-            self.hqp.add_level([level])
+        yaw = tasks.VehicleYaw(robot, P.GAIN_YAW_PER_S)
+        posture = tasks.ArmPosture(robot, P.GAIN_POSTURE_PER_S)
+        bounds = aq.Limits(P.LIMIT_GAIN / problem.dt, problem.lower, problem.upper, problem.vmax)
+        levels = [[self.ee], [yaw], [posture]]
+        if limits == "level":
+            step = aq.ControlStep(robot, [[bounds], *levels])
+        else:
+            step = aq.ControlStep(robot, levels, bounds=bounds)
+        step.set_reference(yaw, problem.q0[3:4])
+        step.set_reference(posture, problem.q0[problem.arm_slice])
+        step.set_gain_scale(self.ee, [1.0, 1.0, 1.0, *[ROTATION_GAIN_SCALE] * 3])
+        self.control = step
+        self.core = step.core
 
     def step(self, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarray:
         self.zeta[self.actuated] = q
-        _core.forward_kinematics(self.model, self.data, self.zeta)
-        self.ee.set_target(T_world_target)
-        self.ee.update(self.data)
-        self.yaw.update(self.data)
-        self.posture.update(self.data)
-        np.multiply(self.ee.target_velocity, self.ee_row_scale, out=self.ee_target)
-        self.ee_level.update(self.ee.jacobian, self.ee_target)
-        self.yaw_level.update(b=self.yaw.target_velocity)  # selection Jacobians are constant
-        self.posture_level.update(b=self.posture.target_velocity)
-        self.hqp.set_bounds(*P.position_limit_bounds(self.problem, q))
-        return self.hqp.solve()
+        self.core.set_pose_target(self.ee, T_world_target)
+        return self.core.step(self.zeta)
 
 
-def make(problem: Problem) -> AeroqpIK:
-    return AeroqpIK(problem)
+def make(problem: Problem, limits: str = "bounds") -> AeroqpIK:
+    return AeroqpIK(problem, limits)
