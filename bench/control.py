@@ -31,11 +31,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import aeroqp as aq  # noqa: E402
 from peers import problem as P  # noqa: E402
 from peers import robots  # noqa: E402
 from peers.harness import run_closed_loop, summarize  # noqa: E402
 from peers.solvers.aeroqp_ik import LIMIT_PLACEMENTS, ROTATION_GAIN_SCALE, AeroqpIK  # noqa: E402
+
+import aeroqp as aq  # noqa: E402
 
 
 def _values(v) -> str:
