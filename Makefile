@@ -53,7 +53,7 @@ $(PEERS_VPY):
 bench-peers: $(PEERS_VPY)
 	$(PEERS_VPY) -m pip install -q $(BUILD_REQS)
 	$(PEERS_VPY) -m pip install -q --no-build-isolation -C build-dir=build/peers -C build.tool-args=-j$(JOBS) ".[peers]"
-	cd bench && ../$(PEERS_VPY) -m peers --repeats 3 --json peers/results.json
+	$(PEERS_VENV)/bin/aeroqp bench --peers --repeats 3 --json bench/peers/results.json
 
 # Development build: the module lands in python/aeroqp, use with PYTHONPATH=python.
 dev: venv

@@ -1,16 +1,16 @@
 """Closed-loop control-step benchmark: the peer benchmark's robots and moving target through aq.ControlStep.
 
-The problems are those of bench/peers (``peers.robots.problem``: GIRONA500 8 DOF, ARCAS 10 DOF, the seed 001
-octocopter 8 DOF; free space and limit-active, 2000 steps at 100 Hz): joint position and velocity limits,
-6-D end-effector pose, vehicle yaw, arm posture.
+The problems are those of the peer benchmark (``aeroqp.benchmarks.robots.problem``: GIRONA500 8 DOF, ARCAS
+10 DOF, the seed 001 octocopter 8 DOF; free space and limit-active, 2000 steps at 100 Hz): joint position
+and velocity limits, 6-D end-effector pose, vehicle yaw, arm posture.
 
 - C++ (bench/cpp/bench_control, fed with the robot's aeroqp-chain file and the problem written here):
   solve, kinematics + task update, and whole step (target + update + solve) for three hierarchies:
   ``equality`` (EE > yaw > posture > vehicle position, no limits), ``limits_level`` (limits as a top
   inequality level, 4 levels) and ``limits_bounds`` (limits as variable bounds + 3 levels).
-- Python: the whole step from Python, ``peers.solvers.aeroqp_ik`` (two calls: target, step) timed by the
-  peer harness (``peers.harness.run_closed_loop``), limits as bounds and as a level, with its tracking errors,
-  limit violations and limit activity.
+- Python: the whole step from Python, ``aeroqp.benchmarks.solvers.aeroqp_ik`` (two calls: target, step) timed
+  by the peer harness (``aeroqp.benchmarks.harness.run_closed_loop``), limits as bounds and as a level, with
+  its tracking errors, limit violations and limit activity.
 
 Median and p99 after 100 warm-up steps per run; the C++ runs repeat the loop, the Python runs keep the
 least-disturbed of ``repeats`` runs (lowest median), as the peer benchmark does.
@@ -23,20 +23,16 @@ from __future__ import annotations
 import argparse
 import json
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from peers import problem as P  # noqa: E402
-from peers import robots  # noqa: E402
-from peers.harness import run_closed_loop, summarize  # noqa: E402
-from peers.solvers.aeroqp_ik import LIMIT_PLACEMENTS, ROTATION_GAIN_SCALE, AeroqpIK  # noqa: E402
-
-import aeroqp as aq  # noqa: E402
+import aeroqp as aq
+from aeroqp.benchmarks import problem as P
+from aeroqp.benchmarks import robots
+from aeroqp.benchmarks.harness import run_closed_loop, summarize
+from aeroqp.benchmarks.solvers.aeroqp_ik import LIMIT_PLACEMENTS, ROTATION_GAIN_SCALE, AeroqpIK
 
 
 def _values(v) -> str:

@@ -2,7 +2,7 @@
 // `steps` cycles, timing the solve, the kinematics + task update and the whole step (target + update +
 // solve) separately, with the tracking error and the limit activity of the run. The robot comes as an
 // aeroqp-chain file, the problem (start, limits, gains, the target of every step) as a text file, both
-// written by bench/control.py from the peer benchmark's problem definition (bench/peers/problem.py), so
+// written by bench/control.py from the peer benchmark's problem definition (aeroqp.benchmarks.problem), so
 // every number of the problem lives in one place.
 //
 // usage: bench_control CHAIN_FILE PROBLEM_FILE [--repeats R]
@@ -97,7 +97,7 @@ Stats stats(std::vector<double> v) {
 
 double ns(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::nano>(b - a).count(); }
 
-constexpr int kWarmupSteps = 100;  // left out of the timings of every run, as in bench/peers/harness.py
+constexpr int kWarmupSteps = 100;  // left out of the timings of every run, as in aeroqp.benchmarks.harness
 
 void run(const std::shared_ptr<const kinematics::Model>& model, const BenchProblem& p, const std::string& hierarchy,
          int repeats, bool first) {

@@ -13,22 +13,12 @@ from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
-from aeroqp import scenarios
+from aeroqp import progress, scenarios
 
 
 def trial_metrics(name: str, seed: int, duration: float | None, options: dict[str, Any]) -> dict[str, Any]:
     """Run one trial of scenario ``name`` and return its metrics (picklable, for worker processes)."""
     return dict(scenarios.run(name, seed=seed, duration=duration, **options).metrics)
-
-
-def _progress(total: int, desc: str):
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return None
-    import sys
-
-    return tqdm(total=total, desc=desc, unit="trial", disable=not sys.stderr.isatty())
 
 
 def run_trials(
@@ -53,14 +43,13 @@ def run_trials(
     opts = dict(options or {})
     seeds = [seed + i for i in range(trials)]
     args = ([name] * trials, seeds, [duration] * trials, [opts] * trials)
-    bar = _progress(trials, name)
+    bar = progress.bar(trials, name, unit="trial")
     results: list[dict[str, Any]] = []
 
     def collect(values) -> None:
         for value in values:
             results.append(value)
-            if bar is not None:
-                bar.update(1)
+            bar.update(1)
 
     try:
         if dask_address is not None:
@@ -69,8 +58,7 @@ def run_trials(
             with Client(dask_address) as client:
                 futures = client.map(trial_metrics, *args, pure=False)
                 for _ in as_completed(futures):
-                    if bar is not None:
-                        bar.update(1)
+                    bar.update(1)
                 results = client.gather(futures)
         elif (workers or os.cpu_count() or 1) <= 1 or trials == 1:
             collect(trial_metrics(*a) for a in zip(*args, strict=True))
@@ -78,8 +66,7 @@ def run_trials(
             with ProcessPoolExecutor(max_workers=workers) as pool:
                 collect(pool.map(trial_metrics, *args))
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
     return results
 
 
@@ -98,4 +85,3 @@ def summarize(per_trial: Sequence[dict[str, Any]]) -> dict[str, Any]:
                 summary[f"{key}_min"] = min(finite)
                 summary[f"{key}_max"] = max(finite)
     return summary
-

@@ -1,11 +1,14 @@
-"""The ``aeroqp`` command line: ``aeroqp list``, ``aeroqp scenario NAME``, ``aeroqp demo``."""
+"""The ``aeroqp`` command line: ``aeroqp list``, ``aeroqp scenario NAME``, ``aeroqp demo``, ``aeroqp bench``."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
+
+from tqdm import tqdm
 
 from aeroqp import batch, scenarios
 from aeroqp.errors import AeroqpError
@@ -90,6 +93,95 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dask", default=None, metavar="ADDRESS", help="run --trials on this Dask scheduler")
 
 
+def _positive_int(value: str) -> int:
+    try:
+        number = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value!r}") from None
+    if number < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {number}")
+    return number
+
+
+def _names(known) -> Callable[[str], list[str]]:
+    """Argument type: a comma-separated subset of ``known``."""
+
+    def parse(value: str) -> list[str]:
+        items = [v for v in value.split(",") if v]
+        unknown = [v for v in items if v not in known]
+        if unknown or not items:
+            raise argparse.ArgumentTypeError(f"unknown {', '.join(unknown) or 'empty list'}; known: {', '.join(known)}")
+        return items
+
+    return parse
+
+
+def _add_bench_options(p: argparse.ArgumentParser) -> None:
+    from aeroqp.benchmarks import problem, robots, solvers
+
+    p.add_argument("--peers", action="store_true", help="also run every peer library importable here (Pink, ...)")
+    p.add_argument("--json", metavar="FILE", help="write the results (meta, one row per run, skipped) as JSON")
+    p.add_argument(
+        "--solvers",
+        type=_names(solvers.SOLVERS),
+        default=None,
+        help=f"comma-separated subset of {', '.join(solvers.SOLVERS)} (default: aeroqp; all with --peers)",
+    )
+    p.add_argument(
+        "--robots",
+        type=_names(robots.ROBOTS),
+        default=list(robots.ROBOTS),
+        help=f"comma-separated subset of {', '.join(robots.ROBOTS)} (default: all)",
+    )
+    p.add_argument(
+        "--cases",
+        type=_names(problem.CASES),
+        default=list(problem.CASES),
+        help=f"comma-separated subset of {', '.join(problem.CASES)} (default: both)",
+    )
+    p.add_argument(
+        "--steps",
+        type=_positive_int,
+        default=problem.STEPS,
+        metavar="N",
+        help=f"closed-loop steps per run, dt = {problem.DT_S} s (default {problem.STEPS})",
+    )
+    p.add_argument(
+        "--warmup",
+        type=int,
+        default=None,
+        metavar="W",
+        help="first steps left out of the timing (default: 100, or a fifth of a shorter run)",
+    )
+    p.add_argument(
+        "--repeats",
+        type=_positive_int,
+        default=1,
+        metavar="R",
+        help="runs per solver, interleaved; the least disturbed (lowest median) is kept (default 1)",
+    )
+
+
+def _run_bench(args: argparse.Namespace) -> int:
+    from aeroqp.benchmarks import harness, run, solvers
+
+    if args.peers and args.solvers is not None:
+        raise SystemExit("aeroqp bench: give either --peers (every solver) or --solvers, not both")
+    names = args.solvers or (list(solvers.SOLVERS) if args.peers else ["aeroqp"])
+    warmup = min(harness.WARMUP_STEPS, args.steps // 5) if args.warmup is None else args.warmup
+    result = run.run_benchmark(names, args.robots, args.cases, args.steps, args.repeats, warmup, log=tqdm.write)
+    load = result["meta"]["load_average_after"]
+    print(run.summary_table(result["results"]))
+    for skip in result["skipped"]:
+        print(f"skipped {skip['solver']}: {skip['reason']}")
+    if load is not None:
+        print(f"load average (1, 5, 15 min) after the run: {', '.join(f'{x:.2f}' for x in load)}")
+    _write_json(args.json, result)
+    if args.json:
+        print(f"results written to {args.json}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="aeroqp", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -99,12 +191,23 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_options(p)
     p = sub.add_parser("demo", help="run the headline scenario and write its figure")
     _add_run_options(p)
+    p = sub.add_parser(
+        "bench",
+        help="time the control step on the three robots (free and limit-active), optionally against peers",
+        description="Closed-loop benchmark of aeroqp's one-call control step (kinematics, tasks, strict HQP) "
+        "on GIRONA500, ARCAS and the seed 001 octocopter, in free space and with active joint limits: median "
+        "and p99 step time after warm-up, tracking errors, limit violations. --peers adds Pink, mink, PlaCo, "
+        "DAQP-hierarchical and EmbodiK where importable (pip install aeroqp[peers]).",
+    )
+    _add_bench_options(p)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
+    if extra and args.command not in ("scenario", "demo"):
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         if args.command == "list":
             for name, spec in scenarios.available().items():
@@ -116,9 +219,9 @@ def main(argv: list[str] | None = None) -> int:
             if scenarios.HEADLINE is None:
                 raise SystemExit("aeroqp: no headline scenario registered")
             return _run_scenario(scenarios.HEADLINE, args, extra)
+        if args.command == "bench":
+            return _run_bench(args)
     except AeroqpError as exc:
         print(f"aeroqp: {exc}", file=sys.stderr)
         return 2
-    if extra:
-        parser.error(f"unrecognized arguments: {' '.join(extra)}")
     return 0

@@ -1,4 +1,4 @@
-"""Smoke test of the peer benchmark (bench/peers): models, harness, result structure. No timing assertions.
+"""Smoke test of the peer benchmark (aeroqp.benchmarks): models, harness, result structure. No timing assertions.
 
 Runs in the main venv, where most peers are not installed: they must be reported as skipped, never crash.
 """
@@ -6,22 +6,17 @@ Runs in the main venv, where most peers are not installed: they must be reported
 from __future__ import annotations
 
 import importlib.util
-import sys
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
 import aeroqp as aq
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
-
-from peers import problem as P  # noqa: E402
-from peers import robots  # noqa: E402
-from peers.harness import SolverUnavailable, run_closed_loop, summarize  # noqa: E402
-from peers.run import format_table, run_benchmark  # noqa: E402
-from peers.solvers import SOLVERS, load  # noqa: E402
+from aeroqp.benchmarks import problem as P
+from aeroqp.benchmarks import robots
+from aeroqp.benchmarks.harness import SolverUnavailable, run_closed_loop, summarize
+from aeroqp.benchmarks.run import format_table, run_benchmark
+from aeroqp.benchmarks.solvers import SOLVERS, load
 
 
 @pytest.mark.parametrize("name", list(robots.ROBOTS))

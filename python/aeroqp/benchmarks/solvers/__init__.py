@@ -1,11 +1,13 @@
 """Solver adapters by name. Each module imports its library at import time and raises
-:class:`peers.harness.SolverUnavailable` when it cannot; :func:`load` turns any import failure into that."""
+:class:`aeroqp.benchmarks.harness.SolverUnavailable` when it cannot; :func:`load` turns any import failure into that."""
 
 from __future__ import annotations
 
 import importlib
 from collections.abc import Callable
 from functools import partial
+
+from aeroqp.errors import UnknownNameError
 
 from ..harness import Solver, SolverUnavailable
 from ..problem import Problem
@@ -29,7 +31,7 @@ STRICT: frozenset[str] = frozenset({"aeroqp", "daqp-hier", "embodik"})
 def load(name: str) -> Callable[[Problem], Solver]:
     """The factory ``problem -> solver`` of benchmark solver ``name``; SolverUnavailable if it cannot load."""
     if name not in SOLVERS:
-        raise KeyError(f"unknown solver {name!r}; known: {', '.join(SOLVERS)}")
+        raise UnknownNameError(f"solver: unknown solver {name!r}; known: {', '.join(SOLVERS)}")
     module_name, options = SOLVERS[name]
     try:
         module = importlib.import_module(f"{__name__}.{module_name}")

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from aeroqp import models
+from aeroqp.errors import ModelError, UnknownNameError
+
 from .problem import ArmChain, ArmJoint, Problem, make_problem
 
 ROBOTS: dict[str, tuple[float, ...]] = {
@@ -41,15 +44,13 @@ def chain_from_aeroqp(name: str, robot) -> ArmChain:
         )
     ee = core.frame_id(robot.ee_frame)
     if core.frame_joint(ee) != core.n_joints - 1:
-        raise ValueError(f"{name}: the end-effector frame {robot.ee_frame!r} is not fixed to the last arm joint")
+        raise ModelError(f"{name}: the end-effector frame {robot.ee_frame!r} is not fixed to the last arm joint")
     return ArmChain(name, core.vehicle_frame, tuple(joints), np.array(core.frame_placement(ee), dtype=float))
 
 
 def problem(name: str, case: str, steps: int) -> Problem:
-    """The benchmark problem of robot ``name`` in ``case`` (see :func:`peers.problem.make_problem`)."""
-    import aeroqp
-
+    """The benchmark problem of robot ``name`` in ``case`` (see :func:`aeroqp.benchmarks.problem.make_problem`)."""
     if name not in ROBOTS:
-        raise ValueError(f"robot: unknown robot {name!r}; known: {', '.join(ROBOTS)}")
-    chain = chain_from_aeroqp(name, aeroqp.models.load(name))
+        raise UnknownNameError(f"robot: unknown robot {name!r}; known: {', '.join(ROBOTS)}")
+    chain = chain_from_aeroqp(name, models.load(name))
     return make_problem(chain, np.array(ROBOTS[name]), case, steps)

@@ -1,27 +1,28 @@
-"""Command line of the peer benchmark: every solver on every problem, one table, one JSON file.
+"""Runs benchmark solvers on the benchmark problems: one table per (robot, case), one JSON-ready result.
 
-PYTHONPATH=bench python -m peers [--solvers a,b] [--robots r,s] [--cases free,limits]
-                                 [--steps N] [--repeats R] [--json FILE]
+``aeroqp bench`` runs aeroqp alone, ``aeroqp bench --peers`` every solver of :data:`SOLVERS` whose library
+imports (the others are skipped with the reason). See bench/peers/README.md for the problems and the results.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import logging
+import os
 import platform
 import sys
 import time
+from collections.abc import Callable, Sequence
 from importlib import metadata
-from pathlib import Path
+
+from aeroqp import progress
+from aeroqp.errors import BoundsError
 
 from . import robots
 from .harness import WARMUP_STEPS, SolverUnavailable, run_closed_loop, summarize
-from .problem import CASES, DT_S, STEPS
-from .solvers import SOLVERS, STRICT, load
+from .problem import DT_S, STEPS
+from .solvers import STRICT, load
 
-DEFAULT_JSON = Path(__file__).with_name("results.json")
-PACKAGES = (
+PACKAGES: tuple[str, ...] = (
     "aeroqp",
     "pin",
     "pin-pink",
@@ -35,6 +36,7 @@ PACKAGES = (
     "proxsuite",
     "numpy",
 )
+"""Distributions whose versions go into ``meta.packages`` of the result (None when not installed)."""
 
 
 def _versions() -> dict[str, str | None]:
@@ -47,25 +49,37 @@ def _versions() -> dict[str, str | None]:
     return out
 
 
+def _load_average() -> list[float] | None:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):  # not every platform has a load average
+        return None
+
+
 def run_benchmark(
-    solvers: list[str],
-    robot_names: list[str],
-    cases: list[str],
+    solvers: Sequence[str],
+    robot_names: Sequence[str],
+    cases: Sequence[str],
     steps: int = STEPS,
     repeats: int = 1,
     warmup: int = WARMUP_STEPS,
-    log=print,
+    log: Callable[[str], None] = print,
 ) -> dict:
     """Runs every (robot, case, solver) ``repeats`` times, interleaving solvers within each repeat.
 
-    Timing of a (robot, case, solver) is the repeat with the lowest median (the least disturbed by other load
-    on the machine); tracking and limit metrics are deterministic and come from the same repeat.
-    Returns the JSON-ready result: ``meta``, ``results`` (one row per run) and ``skipped``.
+    ``steps`` closed-loop steps per run (dt = DT_S s), the first ``warmup`` left out of the timing. Timing of
+    a (robot, case, solver) is the repeat with the lowest median (the least disturbed by other load on the
+    machine); tracking and limit metrics are deterministic and come from the same repeat. ``log`` receives
+    skip notices and one table per (robot, case). Pink's per-step warnings are silenced during the runs.
+    Returns the JSON-ready result: ``meta`` (versions, load average before and after), ``results`` (one row
+    per run, times in us) and ``skipped``. Raises BoundsError for ``warmup``/``repeats`` out of range and
+    UnknownNameError for an unknown solver, robot or case.
     """
     if not 0 <= warmup < steps:
-        raise ValueError(f"warmup: expected 0 <= warmup < steps = {steps}, got {warmup}")
+        raise BoundsError(f"warmup: expected 0 <= warmup < steps = {steps}, got {warmup}")
     if repeats < 1:
-        raise ValueError(f"repeats: expected >= 1, got {repeats}")
+        raise BoundsError(f"repeats: expected >= 1, got {repeats}")
+    problems = [robots.problem(robot, case, steps) for robot in robot_names for case in cases]
     factories, skipped = {}, []
     for name in solvers:
         try:
@@ -73,18 +87,29 @@ def run_benchmark(
         except SolverUnavailable as exc:
             skipped.append({"solver": name, "reason": str(exc)})
             log(f"skipping {name}: {exc}")
+    load_before = _load_average()
     rows = []
-    for robot in robot_names:
-        for case in cases:
-            problem = robots.problem(robot, case, steps)
+    # Pink logs every out-of-limits configuration at WARNING on the root logger, inside its timed step; the
+    # harness counts violations itself, so keep that I/O out of the measurement.
+    root = logging.getLogger()
+    level = root.level
+    root.setLevel(logging.ERROR)
+    bar = progress.bar(len(problems) * repeats * len(factories), "bench", unit="run")
+    try:
+        for problem in problems:
             runs: dict[str, list[dict]] = {name: [] for name in factories}
             for _ in range(repeats):
                 for name, factory in factories.items():
+                    bar.set_postfix_str(f"{problem.robot}/{problem.case} {name}", refresh=False)
                     runs[name].append(_one_run(problem, name, factory, warmup))
+                    bar.update(1)
             best = {name: _least_disturbed(rs) for name, rs in runs.items()}
             _add_ratios(best)
             rows.extend(best.values())
-            log(format_table([r for r in best.values()], title=f"{robot} / {case}"))
+            log(format_table(list(best.values()), title=f"{problem.robot} / {problem.case}"))
+    finally:
+        bar.close()
+        root.setLevel(level)
     return {
         "meta": {
             "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
@@ -92,6 +117,8 @@ def run_benchmark(
             "machine": platform.platform(),
             "processor": platform.processor() or platform.machine(),
             "packages": _versions(),
+            "load_average_before": load_before,
+            "load_average_after": _load_average(),
             "steps": steps,
             "warmup_steps": warmup,
             "dt_s": DT_S,
@@ -159,58 +186,29 @@ def format_table(rows: list[dict], title: str) -> str:
     return "\n".join(lines)
 
 
-def _csv(value: str, known, what: str) -> list[str]:
-    items = [v for v in value.split(",") if v]
-    unknown = [v for v in items if v not in known]
-    if unknown:
-        raise argparse.ArgumentTypeError(f"unknown {what} {', '.join(unknown)}; known: {', '.join(known)}")
-    return items
+def summary_table(rows: Sequence[dict], markdown: bool = False) -> str:
+    """One line per solver, one column per (robot, case): median / p99 step time (us) and median ratio to aeroqp.
 
+    ``markdown`` gives a GitHub table (the form of bench/peers/README.md), else fixed-width text.
+    """
+    problems = list(dict.fromkeys(f"{r['robot']} {r['case']}" for r in rows))
+    solvers = list(dict.fromkeys(r["solver"] for r in rows))
+    cells = {(r["solver"], f"{r['robot']} {r['case']}"): r for r in rows}
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="python -m peers", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
-    p.add_argument(
-        "--solvers",
-        type=lambda s: _csv(s, SOLVERS, "solver"),
-        default=list(SOLVERS),
-        help=f"comma-separated subset of {', '.join(SOLVERS)} (default: all)",
-    )
-    p.add_argument(
-        "--robots",
-        type=lambda s: _csv(s, robots.ROBOTS, "robot"),
-        default=list(robots.ROBOTS),
-        help=f"comma-separated subset of {', '.join(robots.ROBOTS)} (default: all)",
-    )
-    p.add_argument(
-        "--cases",
-        type=lambda s: _csv(s, CASES, "case"),
-        default=list(CASES),
-        help="comma-separated subset of free, limits (default: both)",
-    )
-    p.add_argument("--steps", type=int, default=STEPS, help=f"closed-loop steps per run (default {STEPS})")
-    p.add_argument("--repeats", type=int, default=1, help="runs per solver, the least disturbed is kept (default 1)")
-    p.add_argument(
-        "--json",
-        type=Path,
-        default=DEFAULT_JSON,
-        metavar="FILE",
-        help=f"write the results here (default {DEFAULT_JSON})",
-    )
-    return p
+    def cell(solver: str, key: str) -> str:
+        r = cells.get((solver, key))
+        if r is None:
+            return "-"
+        if r["status"] != "ok":
+            return r["status"]
+        ratio = f" ({r['ratio_to_aeroqp']:.2f})" if r["ratio_to_aeroqp"] is not None else ""
+        return f"{r['median_us']:.1f} / {r['p99_us']:.0f}{ratio}"
 
-
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    # Pink logs every out-of-limits configuration at WARNING on the root logger, inside its timed step; the
-    # harness counts violations itself, so keep that I/O out of the measurement.
-    logging.getLogger().setLevel(logging.ERROR)
-    try:
-        result = run_benchmark(args.solvers, args.robots, args.cases, args.steps, args.repeats)
-    except ValueError as exc:
-        raise SystemExit(f"python -m peers: {exc}") from exc
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(result, indent=2) + "\n")
-    print(f"results written to {args.json}")
-    return 0
+    table = [["solver", *problems]] + [[s, *(cell(s, key) for key in problems)] for s in solvers]
+    if markdown:
+        lines = ["| " + " | ".join(table[0]) + " |", "| " + " | ".join("---" for _ in table[0]) + " |"]
+        return "\n".join(lines + ["| " + " | ".join(row) + " |" for row in table[1:]])
+    widths = [max(len(row[c]) for row in table) for c in range(len(table[0]))]
+    text = ["  ".join(v.ljust(w) for v, w in zip(row, widths, strict=True)).rstrip() for row in table]
+    legend = "(median / p99 step time, us; x aeroqp in parentheses)"
+    return "\n".join([text[0], "-" * len(text[0]), *text[1:], legend])

@@ -32,6 +32,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from aeroqp.errors import BoundsError, ShapeError, UnknownNameError
+
 DT_S = 0.01
 """Control period (s): 100 Hz, the issue's closed loop."""
 STEPS = 2000
@@ -328,11 +330,11 @@ def peer_mjcf(chain: ArmChain, lower: np.ndarray, upper: np.ndarray) -> str:
 def make_problem(chain: ArmChain, q_arm0: np.ndarray, case: str, steps: int = STEPS) -> Problem:
     """The problem of one robot (its :class:`ArmChain` and start posture) in ``case`` (``free``/``limits``)."""
     if case not in CASES:
-        raise ValueError(f"case: unknown case {case!r}; known: {', '.join(CASES)}")
+        raise UnknownNameError(f"case: unknown case {case!r}; known: {', '.join(CASES)}")
     n_arm = chain.n_arm
     q_arm0 = np.asarray(q_arm0, dtype=float)
     if q_arm0.shape != (n_arm,):
-        raise ValueError(f"q_arm0: expected shape ({n_arm},), got {q_arm0.shape}")
+        raise ShapeError(f"q_arm0: expected shape ({n_arm},), got {q_arm0.shape}")
     lower = np.array([-np.inf] * 4 + [j.lower for j in chain.joints])
     upper = np.array([np.inf] * 4 + [j.upper for j in chain.joints])
     if case == "limits":
@@ -342,7 +344,7 @@ def make_problem(chain: ArmChain, q_arm0: np.ndarray, case: str, steps: int = ST
     vmax = np.concatenate([VEHICLE_VMAX, arm_v])
     q0 = np.concatenate([np.zeros(4), q_arm0])
     if np.any(q0 < lower) or np.any(q0 > upper):
-        raise ValueError(f"q_arm0 of {chain.robot} is outside the arm's joint limits")
+        raise BoundsError(f"q_arm0 of {chain.robot} is outside the arm's joint limits")
     return Problem(chain.robot, case, chain, q0, lower, upper, vmax, steps=steps)
 
 

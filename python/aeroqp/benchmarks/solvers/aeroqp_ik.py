@@ -6,7 +6,7 @@ the C++ tasks of :mod:`aeroqp.tasks` (end-effector configuration with quaternion
 posture: full-model Jacobians and velocity-level targets) and the actuation limits, writes them into the
 hierarchy in place and solves, with the GIL released. The joint position and velocity limits are
 ``aq.Limits`` with the benchmark's numbers: ``clamp(g (lower - q), -vmax, vmax) <= v <= min(vmax, g (upper -
-q))`` with g = LIMIT_GAIN / dt, the bounds of :func:`peers.problem.position_limit_bounds` while q is within
+q))`` with g = LIMIT_GAIN / dt, the bounds of :func:`aeroqp.benchmarks.problem.position_limit_bounds` while q is within
 its limits (always here); by default hard variable bounds above EE > yaw > posture (``limits="bounds"``),
 or an inequality level on top (``limits="level"``, the 4-level form). The tasks carry the full-model
 Jacobian; the step keeps the actuated columns (roll and pitch are passive, at rest here).
@@ -24,6 +24,7 @@ import numpy as np
 
 import aeroqp as aq
 from aeroqp import tasks
+from aeroqp.errors import UnknownNameError
 
 from .. import problem as P
 from ..harness import SolverUnavailable
@@ -42,7 +43,7 @@ class AeroqpIK:
 
     def __init__(self, problem: Problem, limits: str = "bounds") -> None:
         if limits not in LIMIT_PLACEMENTS:
-            raise ValueError(f"limits: unknown placement {limits!r}; known: {', '.join(LIMIT_PLACEMENTS)}")
+            raise UnknownNameError(f"limits: unknown placement {limits!r}; known: {', '.join(LIMIT_PLACEMENTS)}")
         self.problem = problem
         robot = aq.models.load(problem.robot)
         self.actuated = robot.actuated_indices
