@@ -70,14 +70,21 @@ def run_trials(
     return results
 
 
-def summarize(per_trial: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """Aggregate per-trial metrics: booleans -> ``<key>_rate``; numbers -> ``<key>_mean/_min/_max``."""
+def summarize(per_trial: Sequence[dict[str, Any]], success_metric: str | None = None) -> dict[str, Any]:
+    """Aggregate per-trial metrics: booleans -> ``<key>_rate``; numbers -> ``<key>_mean/_min/_max``.
+
+    success_metric: the scenario's boolean success flag (:attr:`scenarios.ScenarioSpec.success_metric`); its
+    rate is also reported as ``success_rate``, and the rate of a boolean ``<success_metric><suffix>`` (a
+    variant, e.g. ``grasp_success_no_compensation``) as ``success_rate<suffix>``.
+    """
     summary: dict[str, Any] = {"trials": len(per_trial)}
     keys = list(per_trial[0]) if per_trial else []
     for key in keys:
         values = [t[key] for t in per_trial if key in t]
         if all(isinstance(v, bool) for v in values):
             summary[f"{key}_rate"] = sum(values) / len(values)
+            if success_metric is not None and (key == success_metric or key.startswith(f"{success_metric}_")):
+                summary[f"success_rate{key[len(success_metric):]}"] = summary[f"{key}_rate"]
         elif all(isinstance(v, int | float) for v in values):
             finite = [float(v) for v in values if math.isfinite(float(v))]
             if finite:

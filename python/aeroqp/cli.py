@@ -77,7 +77,7 @@ def _run_batch(name: str, args: argparse.Namespace, options: dict) -> int:
         workers=args.workers,
         dask_address=args.dask,
     )
-    summary = batch.summarize(per_trial)
+    summary = batch.summarize(per_trial, scenarios.get(name).success_metric)
     _print_summary(f"{name} ({args.trials} trials, seeds {args.seed}..{args.seed + args.trials - 1})", summary)
     _write_json(args.json, {**summary, "per_trial": per_trial})
     return 0

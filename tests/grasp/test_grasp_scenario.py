@@ -26,9 +26,21 @@ def test_small_batch_grasps_with_compensation(trials):
         assert metrics["grasp_success"] is True, metrics["grasp_result"]
         assert metrics["grasp_error_m"] < metrics["grasp_error_no_compensation_m"] + 0.01
         assert 0.0 < metrics["max_shake_m"] < 0.12
-    summary = batch.summarize(trials)
-    assert summary["grasp_success_rate"] == 1.0
-    assert summary["grasp_success_no_compensation_rate"] <= summary["grasp_success_rate"]
+    summary = batch.summarize(trials, scenarios.get("grasp").success_metric)
+    assert summary["trials"] == len(trials)
+    assert summary["success_rate"] == summary["grasp_success_rate"] >= 0.95
+    assert summary["success_rate_no_compensation"] == summary["grasp_success_no_compensation_rate"]
+    assert summary["limits_respected_rate"] == 1.0
+
+
+def test_cli_batch_json_has_success_rate_and_trials(tmp_path):
+    out = tmp_path / "batch.json"
+    argv = ["scenario", "grasp", "--trials", "2", "--workers", "1", "--duration", "1.0", "--no-compensation"]
+    assert cli.main([*argv, "--json", str(out)]) == 0
+    payload = json.loads(out.read_text())
+    assert payload["trials"] == 2 and len(payload["per_trial"]) == 2
+    assert payload["success_rate"] == 0.0  # the gripper never closes within 1 s
+    assert "success_rate_no_compensation" not in payload
 
 
 def test_no_compensation_option_runs_only_the_plain_execution():

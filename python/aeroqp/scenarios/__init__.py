@@ -37,6 +37,8 @@ class ScenarioSpec:
     run: Callable[..., ScenarioResult]
     options: dict[str, str] = field(default_factory=dict)
     """Boolean flags the scenario accepts (``--no-compensation`` ...): flag name -> help text."""
+    success_metric: str | None = None
+    """Boolean metric that says whether a trial succeeded; a batch reports its rate as ``success_rate``."""
 
 
 _REGISTRY: dict[str, ScenarioSpec] = {}
@@ -44,11 +46,11 @@ _MODULES: tuple[str, ...] = ("carma_track", "carma_workspace", "grasp", "girona_
 HEADLINE: str | None = "carma-workspace"
 
 
-def register(name: str, description: str, options: dict[str, str] | None = None):
-    """Decorator registering ``run`` under ``name`` with a one-line description."""
+def register(name: str, description: str, options: dict[str, str] | None = None, success_metric: str | None = None):
+    """Decorator registering ``run`` under ``name`` with a one-line description (see :class:`ScenarioSpec`)."""
 
     def deco(fn: Callable[..., ScenarioResult]) -> Callable[..., ScenarioResult]:
-        _REGISTRY[name] = ScenarioSpec(name, description, fn, dict(options or {}))
+        _REGISTRY[name] = ScenarioSpec(name, description, fn, dict(options or {}), success_metric)
         return fn
 
     return deco

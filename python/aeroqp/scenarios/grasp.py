@@ -449,6 +449,7 @@ def _plot(sim: dict, path: str) -> None:
     "grasp",
     "seed 001: NSGA-II two-stage quintic plan around two obstacles, grasp under wind with visual compensation",
     options={"no-compensation": "execute the plan without the visual trajectory compensation (eq 20-22)"},
+    success_metric="grasp_success",
 )
 def run(seed: int = 0, duration: float | None = None, no_compensation: bool = False) -> ScenarioResult:
     """One randomized trial of the grasp (seed selects target pose, obstacles, wind, drift, noise)."""
