@@ -5,13 +5,14 @@ start angles (rest) to the inverse-kinematics goal angles (rest). The decision v
 B_p = (T_a, T_b, A_s, Theta_m, Omega_m, A_m, A_e) (17 numbers for m = 3 joints); the objectives are
 f1 = t_g and f2 = the end-effector arc length (eq 14-15); the constraints (eq 16) bound the sampled joint
 angles, velocities and accelerations, keep every obstacle point more than d_safe from every link segment
-and keep each stage in (0, t_max]. The whole population is evaluated at once with numpy.
+and keep each stage in (0, t_max]. The whole population is evaluated at once (numpy and the C++ clearance
+kernel) and pymoo's NSGA-II generations run on arrays (:mod:`aeroqp.planning.nsga2`).
 """
 
 from __future__ import annotations
 
-import sys
 import time
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,7 +20,9 @@ import numpy as np
 from aeroqp.errors import BoundsError, NonFiniteError, ShapeError
 from aeroqp.models import grasp_arm, grasp_octocopter
 from aeroqp.planning.clearance import PlanarLinkClearance
+from aeroqp.planning.nsga2 import nsga2
 from aeroqp.planning.quintic import TwoStageQuintic, evaluate_quintic, quintic_coefficients
+from aeroqp.progress import bar
 
 N_PLANNED = 3  # seed 001 Sec. 5.1: the wrist joint only changes the attitude, three joints are planned
 N_VAR = 5 * N_PLANNED + 2  # eq 17: k = 5 m + 2
@@ -240,30 +243,6 @@ class GraspPlan:
         return tuple(np.vstack([a, b[None, :]]) for a, b in zip((theta, omega, alpha), w, strict=True))
 
 
-class _Progress:
-    """A generation counter: tqdm when installed and stderr is a terminal, plain lines otherwise."""
-
-    def __init__(self, total: int, enabled: bool) -> None:
-        self.total, self.enabled, self.count, self.bar = total, enabled, 0, None
-        if enabled:
-            try:
-                from tqdm import tqdm
-            except ImportError:
-                return
-            self.bar = tqdm(total=total, desc="NSGA-II", unit="gen", leave=False)
-
-    def __call__(self, algorithm) -> None:
-        self.count += 1
-        if self.bar is not None:
-            self.bar.update(1)
-        elif self.enabled and self.count % 25 == 0:
-            print(f"NSGA-II generation {self.count}/{self.total}", file=sys.stderr)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-
-
 def _choose(problem: GraspPlanningProblem, X: np.ndarray) -> tuple[int, Verification]:
     """The first front member of X (sorted by t_g) that passes the fine-grid check, else the first one."""
     checks = []
@@ -306,60 +285,38 @@ def plan(
     settings: NSGA2Settings | None = None,
     seed: int = 0,
     warm_start: GraspPlan | None = None,
-    progress: bool | None = None,
+    progress: bool = True,
     q4_start: float = 0.0,
     q4_goal: float = 0.0,
 ) -> GraspPlan:
     """Solve eq 16 with pymoo's NSGA-II (seed 001 Sec. 5.3) and return the front and the chosen trajectory.
 
-    warm_start: a previous plan; its final population seeds this run, which then runs
-    ``settings.warm_generations`` generations instead of ``settings.generations``. progress: show a
-    progress bar (default: when stderr is a terminal). q4_start, q4_goal: wrist angles (rad).
+    The NSGA-II generations are pymoo's, run on arrays by :func:`aeroqp.planning.nsga2.nsga2` (the same
+    population as ``pymoo.algorithms.moo.nsga2.NSGA2`` for the same seed, without pymoo's per-individual
+    bookkeeping), each generation's population evaluated at once by :meth:`GraspPlanningProblem.evaluate`.
+    warm_start: a previous plan (re-planning after the target moved): its final population, clipped to the
+    bounds, is this run's initial population, and this run has ``settings.warm_generations`` generations
+    instead of ``settings.generations``; the previous population already holds trajectories around the
+    obstacles, so a few generations move it to the new goal. progress: count the generations on a progress
+    bar (shown only when stderr is a terminal). q4_start, q4_goal: wrist angles (rad).
     """
-    from pymoo.algorithms.moo.nsga2 import NSGA2
-    from pymoo.core.problem import Problem
-    from pymoo.operators.crossover.sbx import SBX
-    from pymoo.operators.mutation.pm import PM
-    from pymoo.optimize import minimize
-
     s = NSGA2Settings() if settings is None else settings
     if s.pop_size < 4 or s.generations < 1 or s.warm_generations < 1:
         raise BoundsError(f"NSGA2Settings out of range: {s}")
-
-    class _Pymoo(Problem):
-        def __init__(self) -> None:
-            super().__init__(n_var=N_VAR, n_obj=2, n_ieq_constr=4, xl=problem.xl, xu=problem.xu)
-
-        def _evaluate(self, X, out, *args, **kwargs):
-            out["F"], out["G"] = problem.evaluate(X)
-
     if warm_start is None:
         sampling, generations = initial_population(problem, s.pop_size, seed), s.generations
     else:
         sampling = np.clip(warm_start.population_X, problem.xl, problem.xu)
         generations = s.warm_generations
-    show = sys.stderr.isatty() if progress is None else progress
-    bar = _Progress(generations, show)
     t0 = time.perf_counter()
-    algorithm = NSGA2(
-        pop_size=s.pop_size,
-        sampling=sampling,
-        crossover=SBX(prob=s.sbx_prob, eta=s.sbx_eta),
-        mutation=PM(prob=s.pm_prob, eta=s.pm_eta),
-        # exact duplicates are improbable among 17 real variables; skipping the check saves ~10 % of pymoo's time
-        eliminate_duplicates=False,
-    )
-    try:
-        res = minimize(_Pymoo(), algorithm, ("n_gen", generations), seed=seed, verbose=False, callback=bar)
-    finally:
-        bar.close()
+    with bar(generations, "NSGA-II", unit="gen") if progress else nullcontext() as shown:
+        result = nsga2(problem.evaluate, problem.xl, problem.xu, sampling, generations, sbx_eta=s.sbx_eta,
+                       sbx_prob=s.sbx_prob, pm_eta=s.pm_eta, pm_prob=s.pm_prob, seed=seed,
+                       callback=(lambda generation: shown.update()) if progress else None)
     elapsed = time.perf_counter() - t0
-    pop_X = res.pop.get("X")
-    if res.opt is None:  # no feasible candidate: keep the least violating one, verification will say so
-        best = np.argmin(res.pop.get("CV")[:, 0])
-        opt_X, opt_F = pop_X[best : best + 1], res.pop.get("F")[best : best + 1]
-    else:
-        opt_X, opt_F = np.atleast_2d(res.opt.get("X")), np.atleast_2d(res.opt.get("F"))
+    pop_X = result.X
+    opt = result.optimum  # the first front, or the least violating candidate (verification will say so)
+    opt_X, opt_F = result.X[opt], result.F[opt]
     order = np.lexsort((opt_F[:, 1], opt_F[:, 0]))
     front_X, front_F = opt_X[order], opt_F[order]
     chosen, verification = _choose(problem, front_X)
