@@ -21,33 +21,36 @@ void bind_linalg(py::module_& m) {
   m.def("damping_factor", &damping_factor, py::arg("settings"), py::arg("sigma_min"));
   py::class_<DampedPseudoInverse>(m, "DampedPseudoInverse", "SVD-based damped / weighted pseudo-inverse.")
       .def(py::init<Eigen::Index, Eigen::Index>(), py::arg("rows"), py::arg("cols"))
-      .def("set_metric", &DampedPseudoInverse::set_metric, py::arg("weights"))
+      .def("set_metric", &DampedPseudoInverse::set_metric, py::arg("weights"),
+           "Diagonal metric W = diag(weights) on the variables (cols values > 0); empty restores the identity.")
       .def("compute", &DampedPseudoInverse::compute, py::arg("J"), py::arg("damping") = DampingSettings{},
-           py::arg("threshold") = -1.0)
+           py::arg("threshold") = -1.0,
+           "Decomposes J (rows x cols); singular values <= threshold count as zero (< 0: rounding-level "
+           "max(rows, cols) eps sigma_max). Returns the damping factor lambda the settings prescribe.")
       .def("solve",
            [](const DampedPseudoInverse& d, const Eigen::Ref<const Eigen::VectorXd>& b) {
              Eigen::VectorXd x(d.cols());
              d.solve(b, x);
              return x;
-           }, py::arg("b"))
+           }, py::arg("b"), "x (cols,) = S (J S)^+_lambda b: the damped least-squares step for b (rows,).")
       .def("damped_inverse",
            [](const DampedPseudoInverse& d) {
              Eigen::MatrixXd out(d.cols(), d.rows());
              d.damped_inverse(out);
              return out;
-           })
+           }, "The damped pseudo-inverse S (J S)^+_lambda (cols x rows).")
       .def("pseudo_inverse",
            [](const DampedPseudoInverse& d) {
              Eigen::MatrixXd out(d.cols(), d.rows());
              d.pseudo_inverse(out);
              return out;
-           })
+           }, "The undamped (truncated, weighted) pseudo-inverse S (J S)^+ (cols x rows).")
       .def("null_space_projector",
            [](const DampedPseudoInverse& d) {
              Eigen::MatrixXd out(d.cols(), d.cols());
              d.null_space_projector(out);
              return out;
-           })
+           }, "N = I - J^# J (cols x cols) with the undamped weighted pseudo-inverse: J N = 0, N N = N.")
       .def_property_readonly("rank", &DampedPseudoInverse::rank)
       .def_property_readonly("damping", &DampedPseudoInverse::damping)
       .def_property_readonly("sigma_min", &DampedPseudoInverse::sigma_min)

@@ -77,14 +77,15 @@ void bind_tasks(py::module_& m) {
             py::object keep;
             t.set_feedforward(input_vector(v, keep, "sigma_d_dot"));
           },
-          py::arg("sigma_d_dot"))
+          py::arg("sigma_d_dot"), "Desired task velocity sigma_d_dot (rows,), the feed-forward of seed 002 eq 16.")
       .def(
           "set_bounds",
           [](Task& t, const py::handle& lo, const py::handle& hi) {
             py::object k1, k2;
             t.set_bounds(input_vector(lo, k1, "lower"), input_vector(hi, k2, "upper"));
           },
-          py::arg("lower"), py::arg("upper"));
+          py::arg("lower"), py::arg("upper"),
+          "Inequality bounds on sigma (rows, each; task units, lower <= upper, +-inf allowed).");
 
   py::class_<EndEffectorConfiguration, Task>(m, "EndEffectorConfiguration",
                                              "End-effector configuration with quaternion error (seed 000 eq "
@@ -95,7 +96,8 @@ void bind_tasks(py::module_& m) {
            }),
            py::arg("model"), py::arg("frame") = "ee", py::arg("gain") = 1.0, py::keep_alive<1, 2>())
       .def("set_target", &EndEffectorConfiguration::set_target, py::arg("T_world_desired"),
-           py::arg("twist") = Eigen::Matrix<double, 6, 1>::Zero())
+           py::arg("twist") = Eigen::Matrix<double, 6, 1>::Zero(),
+           "Desired pose T_world_desired (4 x 4, m) and feed-forward twist [v (m/s); w (rad/s)] (6,), world.")
       .def_property_readonly("target", &EndEffectorConfiguration::target)
       .def_property_readonly("frame", &EndEffectorConfiguration::frame);
 
@@ -106,7 +108,7 @@ void bind_tasks(py::module_& m) {
             py::object keep;
             t.set_reference(input_vector(v, keep, "reference"));
           },
-          py::arg("reference"))
+          py::arg("reference"), "Desired zeta[indices] (rows,; m or rad).")
       .def_property_readonly("reference", &SelectionTask::reference)
       .def_property_readonly("indices", &SelectionTask::indices);
   py::class_<VehiclePosition, SelectionTask>(m, "VehiclePosition", "Vehicle position p_V (3 rows).")
@@ -134,7 +136,7 @@ void bind_tasks(py::module_& m) {
       .def_property_readonly("alpha", &JointLimits::alpha)
       .def_property_readonly("delta", &JointLimits::delta)
       .def_property_readonly("activation", &JointLimits::activation)
-      .def("reset_activation", &JointLimits::reset_activation);
+      .def("reset_activation", &JointLimits::reset_activation, "Clears the eq 18 state (all rows inactive).");
   py::class_<MechanicalJointLimits, Task>(m, "MechanicalJointLimits",
                                           "Mechanical joint limit function (seed 000 Sec. VI-B3).")
       .def(py::init([](const py::object& model, double margin, double gain) {
@@ -154,7 +156,8 @@ void bind_tasks(py::module_& m) {
            py::arg("model"), py::arg("n_dof_other"), py::arg("safety_distance"),
            py::arg("kind") = TaskKind::Equality, py::arg("gain") = 1.0, py::keep_alive<1, 2>())
       .def("set_other", &InterVehicleDistance::set_other, py::arg("p_world_other"),
-           py::arg("v_world_other") = Eigen::Vector3d::Zero())
+           py::arg("v_world_other") = Eigen::Vector3d::Zero(),
+           "Position (3,; m) and velocity (3,; m/s) of the other vehicle, world frame.")
       .def_property_readonly("jacobian_other", &InterVehicleDistance::jacobian_other, ref)
       .def_property_readonly("safety_distance", &InterVehicleDistance::safety_distance);
   py::class_<FieldOfView, Task>(m, "FieldOfView", "Relative field of view (seed 000 eq 16-17).")
@@ -164,7 +167,8 @@ void bind_tasks(py::module_& m) {
            }),
            py::arg("model"), py::arg("frame"), py::arg("gain") = 1.0, py::keep_alive<1, 2>())
       .def("set_target", &FieldOfView::set_target, py::arg("p_world_target"),
-           py::arg("v_world_target") = Eigen::Vector3d::Zero())
+           py::arg("v_world_target") = Eigen::Vector3d::Zero(),
+           "Position (3,; m) and velocity (3,; m/s) of the observed point, world frame.")
       .def_property_readonly("index", &FieldOfView::index, "I_FoV of seed 000 eq 20 at the last update.")
       .def_property_readonly("frame", &FieldOfView::frame);
   py::class_<ObstacleSphere, Task>(m, "ObstacleSphere", "Distance to an obstacle sphere (inequality).")
@@ -176,7 +180,8 @@ void bind_tasks(py::module_& m) {
            py::arg("model"), py::arg("frame"), py::arg("radius"), py::arg("clearance"), py::arg("gain") = 1.0,
            py::keep_alive<1, 2>())
       .def("set_obstacle", &ObstacleSphere::set_obstacle, py::arg("center"),
-           py::arg("velocity") = Eigen::Vector3d::Zero(), py::arg("radius"))
+           py::arg("velocity") = Eigen::Vector3d::Zero(), py::arg("radius"),
+           "Obstacle sphere centre (3,; m), its velocity (3,; m/s), world frame, and radius (m).")
       .def_property_readonly("frame", &ObstacleSphere::frame);
   py::class_<Manipulability, Task>(m, "Manipulability", "Measure of manipulability (seed 002 eq 21), gradient.")
       .def(py::init([](const py::object& model, const py::object& frame, double minimum, bool position_only,

@@ -183,6 +183,7 @@ def _run_bench(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``aeroqp`` and its subcommands (list, scenario, demo, bench)."""
     parser = argparse.ArgumentParser(prog="aeroqp", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="list the scenarios with one-line descriptions")
@@ -204,6 +205,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Runs the command line on ``argv`` (default sys.argv[1:]); returns the exit status (2 on aeroqp errors)."""
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
     if extra and args.command not in ("scenario", "demo"):

@@ -168,10 +168,12 @@ class ControlStep:
 
     @property
     def n_dof(self) -> int:
+        """Length of zeta: the model's generalized coordinates (6 vehicle + n_arm)."""
         return self._core.n_dof
 
     @property
     def num_levels(self) -> int:
+        """Number of priority levels of the hierarchy (the limits level included when placed as one)."""
         return self._core.num_levels
 
     @property
@@ -181,6 +183,7 @@ class ControlStep:
 
     @property
     def model(self) -> _core.KinematicsModel:
+        """The C++ kinematics model the step runs on."""
         return self._core.model
 
     @property

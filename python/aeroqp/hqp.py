@@ -108,6 +108,7 @@ class Equality(_Task):
 
     @property
     def rows(self) -> int:
+        """Number of equality rows (the rows of A)."""
         return int(self.A.shape[0])
 
     def update(self, A: Any = None, b: Any = None, weight: Any = None) -> None:
@@ -149,6 +150,7 @@ class Inequality(_Task):
 
     @property
     def rows(self) -> int:
+        """Number of inequality rows (the rows of C)."""
         return int(self.C.shape[0])
 
     def update(self, C: Any = None, lower: Any = None, upper: Any = None) -> None:
@@ -238,14 +240,17 @@ class HQP:
     # ---- structure -------------------------------------------------------------------------------------
     @property
     def n(self) -> int:
+        """Number of decision variables (the actuated velocities when some columns are passive)."""
         return int(self._problem.n)
 
     @property
     def n_full(self) -> int:
+        """Number of columns of the full task matrices (actuated + passive variables)."""
         return int(self._problem.n_full)
 
     @property
     def num_levels(self) -> int:
+        """Number of priority levels added so far."""
         return int(self._problem.num_levels)
 
     @property
@@ -293,6 +298,7 @@ class HQP:
         self._problem.set_variable_bounds(lo, up)
 
     def clear_bounds(self) -> None:
+        """Removes the variable bounds (every variable unbounded again)."""
         self._problem.clear_variable_bounds()
 
     def set_unactuated_velocity(self, zeta_u_dot: Any) -> None:
@@ -318,6 +324,7 @@ class HQP:
 
     @property
     def backend(self) -> str:
+        """Name of the QP backend that solves inequality levels (settable by name)."""
         return self._solver.settings.backend.name
 
     @backend.setter

@@ -341,10 +341,12 @@ class VehicleManipulator:
 
     @property
     def n_arm(self) -> int:
+        """Number of arm joints (zeta has 6 vehicle coordinates + n_arm)."""
         return self._model.n_arm
 
     @property
     def n_actuated(self) -> int:
+        """Number of actuated coordinates of zeta (the length of the control command)."""
         return self._model.n_actuated
 
     @property
@@ -369,10 +371,12 @@ class VehicleManipulator:
 
     @property
     def frame_names(self) -> list[str]:
+        """Names of every frame of the model (links, joints, tool and sensor frames)."""
         return list(self._model.frame_names)
 
     @property
     def vehicle_frame(self) -> str:
+        """Name of the vehicle body frame (the root of the arm)."""
         return self._model.vehicle_frame
 
     @property
@@ -392,6 +396,7 @@ class VehicleManipulator:
 
     @property
     def ee_frame(self) -> str:
+        """Name of the end-effector frame the ee_* methods use."""
         return self._ee_frame
 
     def frame_id(self, name: str) -> int:

@@ -90,10 +90,12 @@ class SupervisorState:
 
     @property
     def name(self) -> str:
+        """The compound behavior's name (its levels' task names joined by '+')."""
         return self.behavior.name
 
     @property
     def kind(self) -> StateKind:
+        """SAFETY when any safety mode is active, else FUNCTIONAL."""
         return StateKind.SAFETY if self.modes else StateKind.FUNCTIONAL
 
 
@@ -248,6 +250,7 @@ class CheckReport:
 
     @property
     def ok(self) -> bool:
+        """True when the automaton is consistent and complete and breaks no rule."""
         return self.consistent and self.complete and not self.rule_violations
 
 
@@ -421,6 +424,7 @@ class Supervisor:
 
     @property
     def state(self) -> SupervisorState:
+        """The current state of the automaton (its compound behavior and active safety modes)."""
         return self.automaton.states[self.state_name]
 
     def step(self, t: float, sigma_mjl: float, p_self: np.ndarray, v_self: np.ndarray,

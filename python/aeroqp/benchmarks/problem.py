@@ -108,6 +108,7 @@ class ArmChain:
 
     @property
     def n_arm(self) -> int:
+        """Number of arm joints."""
         return len(self.joints)
 
 
@@ -143,14 +144,17 @@ class Problem:
 
     @property
     def n(self) -> int:
+        """Number of peer-model variables: 4 vehicle joints + n_arm."""
         return self.q0.shape[0]
 
     @property
     def joint_names(self) -> tuple[str, ...]:
+        """Peer-model joint names (n,): vehicle_x, vehicle_y, vehicle_z, vehicle_yaw, then the arm's."""
         return (*VEHICLE_JOINTS, *(j.name for j in self.chain.joints))
 
     @property
     def arm_slice(self) -> slice:
+        """The arm joints' slice of a peer-order vector (n,)."""
         return slice(len(VEHICLE_JOINTS), self.n)
 
     @cached_property
@@ -160,10 +164,12 @@ class Problem:
 
     @cached_property
     def urdf_text(self) -> str:
+        """URDF of the fixed-base peer model (:func:`peer_urdf`) with this case's limits."""
         return peer_urdf(self.chain, self.lower, self.upper, self.vmax)
 
     @cached_property
     def mjcf_text(self) -> str:
+        """MJCF of the same peer model for mink (:func:`peer_mjcf`)."""
         return peer_mjcf(self.chain, self.lower, self.upper)
 
     @cached_property
@@ -186,6 +192,7 @@ class Problem:
 
     @cached_property
     def T_world_ee0(self) -> np.ndarray:
+        """End-effector pose (4 x 4, m) at the start configuration q0: the target's origin."""
         return self.ee_pose(self.q0)
 
     def target(self, t: float) -> np.ndarray:

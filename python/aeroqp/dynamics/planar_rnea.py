@@ -69,6 +69,7 @@ class PlanarArm:
 
     @property
     def n_joints(self) -> int:
+        """Number of revolute joints (= links) of the planar arm."""
         return int(self.link_length_m.shape[0])
 
     def _check(self, name: str, value: object) -> np.ndarray:

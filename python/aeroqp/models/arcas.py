@@ -13,9 +13,7 @@ package (a compact arm hanging under the landing gear), not numbers from the pap
 
 from __future__ import annotations
 
-import math
-
-from aeroqp.models._urdf import UrdfJoint, chain_urdf
+from aeroqp.models._urdf import UrdfJoint, chain_urdf, revolute_arm, tool_along_x
 from aeroqp.robot import DEFAULT_ACTUATED, VehicleManipulator
 
 WORLD_FRAME = "z-up"
@@ -57,33 +55,10 @@ EFFORT = 5.0  # N m, chosen; kinematics does not use it
 def urdf() -> str:
     """The URDF text of the model (root link "vehicle")."""
     links = ("arm_base", "link1", "link2", "link3", "link4", "link5", "link6")
-    joints = [UrdfJoint("arm_mount", "fixed", "vehicle", "arm_base", xyz=ARM_BASE_XYZ)]
-    for i, name in enumerate(JOINT_NAMES):
-        joints.append(
-            UrdfJoint(
-                name,
-                "revolute",
-                links[i],
-                links[i + 1],
-                xyz=JOINT_ORIGINS[i],
-                axis=JOINT_AXES[i],
-                lower=LOWER[i],
-                upper=UPPER[i],
-                velocity=VELOCITY_LIMIT[i],
-                effort=EFFORT,
-            )
-        )
-    # Gripper: z along the last link's x axis (Ry(pi/2) maps z onto x).
-    joints.append(
-        UrdfJoint(
-            "gripper",
-            "fixed",
-            "link6",
-            EE_FRAME,
-            xyz=(WRIST_TO_GRIPPER, 0.0, 0.0),
-            rpy=(0.0, math.pi / 2, 0.0),
-        )
+    joints = revolute_arm(
+        "vehicle", ARM_BASE_XYZ, links, JOINT_NAMES, JOINT_ORIGINS, JOINT_AXES, LOWER, UPPER, VELOCITY_LIMIT, EFFORT
     )
+    joints.append(tool_along_x("gripper", "link6", EE_FRAME, WRIST_TO_GRIPPER))  # gripper z along link6's x
     joints.append(UrdfJoint("camera_mount", "fixed", EE_FRAME, "camera", xyz=CAMERA_IN_EE))
     return chain_urdf("arcas_octocopter", "vehicle", joints)
 

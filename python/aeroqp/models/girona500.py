@@ -12,9 +12,7 @@ velocity below is a plausible value chosen for this package, not a number from t
 
 from __future__ import annotations
 
-import math
-
-from aeroqp.models._urdf import UrdfJoint, chain_urdf
+from aeroqp.models._urdf import chain_urdf, revolute_arm, tool_along_x
 from aeroqp.robot import DEFAULT_ACTUATED, VehicleManipulator
 
 WORLD_FRAME = "NED"
@@ -52,28 +50,10 @@ def urdf() -> str:
         (UPPER_ARM, 0.0, 0.0),
         (FOREARM_TO_WRIST, 0.0, 0.0),
     )
-    joints = [UrdfJoint("arm_mount", "fixed", "vehicle", "arm_base", xyz=ARM_BASE_XYZ)]
-    for i, name in enumerate(JOINT_NAMES):
-        joints.append(
-            UrdfJoint(
-                name,
-                "revolute",
-                links[i],
-                links[i + 1],
-                xyz=origins[i],
-                axis=JOINT_AXES[i],
-                lower=LOWER[i],
-                upper=UPPER[i],
-                velocity=VELOCITY_LIMIT[i],
-                effort=EFFORT,
-            )
-        )
-    # Tool tip: z along the tool (the wrist x axis): Ry(pi/2) maps z onto x.
-    joints.append(
-        UrdfJoint(
-            "tool_tip", "fixed", "wrist", EE_FRAME, xyz=(WRIST_TO_TIP, 0.0, 0.0), rpy=(0.0, math.pi / 2, 0.0)
-        )
+    joints = revolute_arm(
+        "vehicle", ARM_BASE_XYZ, links, JOINT_NAMES, origins, JOINT_AXES, LOWER, UPPER, VELOCITY_LIMIT, EFFORT
     )
+    joints.append(tool_along_x("tool_tip", "wrist", EE_FRAME, WRIST_TO_TIP))  # tool z along the wrist x axis
     return chain_urdf("girona500_eca5e", "vehicle", joints)
 
 

@@ -126,9 +126,11 @@ class GraspPlant:
         return self.vehicle.q.copy()
 
     def T_world_vehicle(self) -> np.ndarray:
+        """Vehicle body pose T_world_vehicle (4 x 4, m) at the current state."""
         return self.robot.frame_pose(self.zeta, "vehicle")
 
     def T_world_ee(self) -> np.ndarray:
+        """End-effector pose T_world_ee (4 x 4, m) at the current state."""
         return self.robot.ee_pose(self.zeta)
 
     def link_points_world(self) -> np.ndarray:

@@ -234,6 +234,7 @@ class UnderwaterPlant:
     # ---- outputs ----------------------------------------------------------------------------------------
     @property
     def R_world_body(self) -> np.ndarray:
+        """Body-to-world rotation R_world_body (3 x 3) of the current yaw, pitch, roll (ZYX)."""
         return rotation_zyx(*self.zeta[3:6])
 
     def sensor_reading(self) -> np.ndarray:

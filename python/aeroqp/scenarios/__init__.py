@@ -32,6 +32,8 @@ class ScenarioResult:
 
 @dataclass(frozen=True)
 class ScenarioSpec:
+    """A registered scenario: its name, one-line description, ``run`` function and boolean options."""
+
     name: str
     description: str
     run: Callable[..., ScenarioResult]

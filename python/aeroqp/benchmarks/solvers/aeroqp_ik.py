@@ -64,10 +64,12 @@ class AeroqpIK:
         self.core = step.core
 
     def step(self, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarray:
+        """Actuated velocities v (n,; m/s, rad/s) at configuration q (n,; peer order), target pose (4 x 4, m)."""
         self.zeta[self.actuated] = q
         self.core.set_pose_target(self.ee, T_world_target)
         return self.core.step(self.zeta)
 
 
 def make(problem: Problem, limits: str = "bounds") -> AeroqpIK:
+    """The aeroqp solver of ``problem`` (limits as ``"bounds"`` or as a ``"level"``)."""
     return AeroqpIK(problem, limits)

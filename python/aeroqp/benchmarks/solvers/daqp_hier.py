@@ -42,6 +42,7 @@ class DaqpHierarchical:
         self.q_arm0 = problem.q0[4:]
 
     def step(self, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarray:
+        """Actuated velocities v (n,; m/s, rad/s) at configuration q (n,; peer order), target pose (4 x 4, m)."""
         p, n = self.problem, self.problem.n
         J = pin.computeFrameJacobian(self.model, self.data, q, self.fid, pin.LOCAL_WORLD_ALIGNED)
         T_ee = self.data.oMf[self.fid]
@@ -63,4 +64,5 @@ class DaqpHierarchical:
 
 
 def make(problem: Problem) -> DaqpHierarchical:
+    """The DAQP-hierarchical solver of ``problem``."""
     return DaqpHierarchical(problem)

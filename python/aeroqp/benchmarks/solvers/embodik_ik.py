@@ -44,6 +44,7 @@ class EmbodikIK:
         self.posture.weight = GAIN_POSTURE_PER_S
 
     def step(self, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarray:
+        """Actuated velocities v (n,; m/s, rad/s) at configuration q (n,; peer order), target pose (4 x 4, m)."""
         self.ee.set_target_pose(T_world_target[:3, 3], T_world_target[:3, :3])
         result = self.solver.solve_velocity(q)
         if result.status != embodik.SolverStatus.SUCCESS:
@@ -52,4 +53,5 @@ class EmbodikIK:
 
 
 def make(problem: Problem) -> EmbodikIK:
+    """The EmbodiK solver of ``problem``."""
     return EmbodikIK(problem)

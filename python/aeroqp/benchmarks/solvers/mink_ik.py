@@ -39,10 +39,12 @@ class MinkIK:
         self.limits = [mink.ConfigurationLimit(model, gain=P.LIMIT_GAIN), mink.VelocityLimit(model, velocities)]
 
     def step(self, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarray:
+        """Actuated velocities v (n,; m/s, rad/s) at configuration q (n,; peer order), target pose (4 x 4, m)."""
         self.configuration.update(q)
         self.ee.set_target(mink.SE3.from_matrix(T_world_target))
         return mink.solve_ik(self.configuration, self.tasks, self.dt, self.qp, limits=self.limits)
 
 
 def make(problem: Problem, qp: str) -> MinkIK:
+    """The mink solver of ``problem`` on qpsolvers' ``qp`` backend."""
     return MinkIK(problem, qp)

@@ -41,6 +41,7 @@ class PinkIK:
         self.limits = [ConfigurationLimit(model, config_limit_gain=P.LIMIT_GAIN), VelocityLimit(model)]
 
     def step(self, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarray:
+        """Actuated velocities v (n,; m/s, rad/s) at configuration q (n,; peer order), target pose (4 x 4, m)."""
         self.configuration.update(q)
         self.ee.set_target(pin.SE3(T_world_target))
         return pink.solve_ik(
@@ -49,4 +50,5 @@ class PinkIK:
 
 
 def make(problem: Problem, qp: str) -> PinkIK:
+    """The Pink solver of ``problem`` on qpsolvers' ``qp`` backend."""
     return PinkIK(problem, qp)

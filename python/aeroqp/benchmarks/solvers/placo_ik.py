@@ -50,6 +50,7 @@ class PlacoIK:
         self.q_arm0 = problem.q0[problem.arm_slice]
 
     def step(self, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarray:
+        """Actuated velocities v (n,; m/s, rad/s) at configuration q (n,; peer order), target pose (4 x 4, m)."""
         self.robot.state.q[_FBASE_NQ:] = q
         self.robot.update_kinematics()
         T_world_ee = self.robot.get_T_world_frame("ee")
@@ -63,4 +64,5 @@ class PlacoIK:
 
 
 def make(problem: Problem) -> PlacoIK:
+    """The PlaCo solver of ``problem``."""
     return PlacoIK(problem)
