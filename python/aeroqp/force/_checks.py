@@ -1,4 +1,5 @@
-"""Argument checks for the force, pipe-path and underwater-plant modules; typed errors name the argument."""
+"""Argument checks shared across aeroqp (force, pipe path, plants, vision, grasp planning); typed errors name
+the argument."""
 
 from __future__ import annotations
 
@@ -73,3 +74,36 @@ def as_transform(name: str, value) -> np.ndarray:
     if not np.allclose(T[3], [0.0, 0.0, 0.0, 1.0]):
         raise BoundsError(f"{name} must have last row [0, 0, 0, 1], got {T[3]}")
     return T
+
+
+def as_array(name: str, value, tail: tuple[int, ...] = ()) -> np.ndarray:
+    """``value`` as a finite float64 array of shape (..., *tail) (any leading batch dimensions), else
+    ShapeError / NonFiniteError. Not a copy when ``value`` already is such an array."""
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim < len(tail) or arr.shape[arr.ndim - len(tail) :] != tuple(tail):
+        want = ", ".join(["..."] + [str(n) for n in tail])
+        raise ShapeError(f"{name} must have shape ({want}), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise NonFiniteError(f"{name} holds NaN or Inf")
+    return arr
+
+
+def within(name: str, value: np.ndarray, low, high, what: str = "its limits") -> np.ndarray:
+    """``value`` unchanged when low <= value <= high everywhere (bounds broadcast), else BoundsError naming it
+    and ``what`` the bounds are."""
+    if np.any(value < low) or np.any(value > high):
+        raise BoundsError(f"{name} = {value} is outside {what}")
+    return value
+
+
+def instance_of(name: str, value, cls: type):
+    """``value`` unchanged when it is a ``cls``, else BoundsError naming the argument and the type it has."""
+    if not isinstance(value, cls):
+        raise BoundsError(f"{name} must be a {cls.__name__}, got {type(value).__name__}")
+    return value
+
+
+def scalar_field(obj, name: str, **bounds) -> None:
+    """Replace field ``name`` of a (frozen) dataclass ``obj`` by :func:`as_scalar` of it (``bounds``: low, high,
+    strict_low); for ``__post_init__``."""
+    object.__setattr__(obj, name, as_scalar(name, getattr(obj, name), **bounds))

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aeroqp.errors import NonFiniteError, ShapeError
+from aeroqp.force._checks import as_array
 from aeroqp.models.grasp_octocopter import DH_TABLE, JOINT_LOWER, JOINT_UPPER, T_VEHICLE_BASE
 
 N_JOINTS = 4
@@ -21,22 +21,13 @@ A1, A2, A3 = DH_TABLE[0, 0], DH_TABLE[1, 0], DH_TABLE[2, 0]
 D4 = DH_TABLE[3, 2]
 
 
-def _check(name: str, x: np.ndarray, tail: tuple[int, ...]) -> np.ndarray:
-    x = np.asarray(x, dtype=float)
-    if x.ndim < len(tail) or x.shape[x.ndim - len(tail) :] != tail:
-        raise ShapeError(f"{name} must have shape (..., {', '.join(map(str, tail))}), got {x.shape}")
-    if not np.all(np.isfinite(x)):
-        raise NonFiniteError(f"{name} holds NaN or Inf")
-    return x
-
-
 def dh_transforms(q: np.ndarray, dh: np.ndarray = DH_TABLE) -> np.ndarray:
     """Standard DH link transforms T_{i-1,i} = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i).
 
     q: (..., n) joint angles, dh: (n, 4) rows [a, alpha, d, theta_offset]. Returns (..., n, 4, 4).
     """
     dh = np.asarray(dh, dtype=float)
-    q = _check("q", q, (dh.shape[0],))
+    q = as_array("q", q, (dh.shape[0],))
     a, alpha, d, theta0 = dh.T
     th = q + theta0
     ct, st = np.cos(th), np.sin(th)
@@ -120,7 +111,7 @@ def ik(
     T_base_ee: (..., 4, 4) desired gripper pose in the arm base frame. lower, upper: (4,) joint limits (rad).
     tol: tolerance (m, and unit-vector components) for p_z = 0, a_z = 0 and for the annulus boundary.
     """
-    T = _check("T_base_ee", T_base_ee, (4, 4))
+    T = as_array("T_base_ee", T_base_ee, (4, 4))
     n_z, o_z = T[..., 2, 0], T[..., 2, 1]
     a_x, a_y, a_z = T[..., 0, 2], T[..., 1, 2], T[..., 2, 2]
     p_x, p_y, p_z = T[..., 0, 3], T[..., 1, 3], T[..., 2, 3]
@@ -181,7 +172,7 @@ def project_to_plane(T_base_ee: np.ndarray) -> np.ndarray:
     see :func:`planar_pose`. The projection drops p_z, keeps the in-plane direction of a
     (q1 + q2 + q3 = atan2(a_x, -a_y)) and the roll q4 = atan2(n_z, o_z) of eq 5. Returns (..., 4, 4).
     """
-    T = _check("T_base_ee", T_base_ee, (4, 4))
+    T = as_array("T_base_ee", T_base_ee, (4, 4))
     q123 = np.arctan2(T[..., 0, 2], -T[..., 1, 2])
     q4 = np.arctan2(T[..., 2, 0], T[..., 2, 1])
     return planar_pose(T[..., 0, 3], T[..., 1, 3], q123, q4)

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from aeroqp.errors import BoundsError, NonFiniteError, ShapeError
+from aeroqp.errors import BoundsError, ShapeError
+from aeroqp.force._checks import as_array, as_scalar, as_vector, within
 from aeroqp.models import grasp_arm, grasp_octocopter
 from aeroqp.planning.clearance import PlanarLinkClearance
 from aeroqp.planning.nsga2 import nsga2
@@ -105,14 +106,9 @@ class GraspPlanningProblem:
         self.limits = PlanningLimits() if limits is None else limits
         self.q_start = self._angles("q_start", q_start)
         self.q_goal = self._angles("q_goal", q_goal)
-        if not (np.isfinite(d_safe) and d_safe > 0.0):
-            raise BoundsError(f"d_safe must be a positive distance, got {d_safe}")
-        if n_per_stage < 2:
-            raise BoundsError(f"n_per_stage must be >= 2, got {n_per_stage}")
-        if not 0.0 <= sample_margin < 0.1:
-            raise BoundsError(f"sample_margin must be in [0, 0.1), got {sample_margin}")
-        self.d_safe = float(d_safe)
-        self.n_per_stage = int(n_per_stage)
+        self.d_safe = as_scalar("d_safe", d_safe, low=0.0, strict_low=True)
+        self.n_per_stage = int(as_scalar("n_per_stage", n_per_stage, low=2.0))
+        sample_margin = as_scalar("sample_margin", sample_margin, low=0.0, high=0.1)
         self._shrink = 1.0 - sample_margin
         self._d_plan = self.d_safe * (1.0 + 10.0 * sample_margin)
         self.obstacles_base = np.asarray(obstacles_base, dtype=float)
@@ -125,14 +121,7 @@ class GraspPlanningProblem:
                                   lim.acceleration, lim.acceleration])
 
     def _angles(self, name: str, q: np.ndarray) -> np.ndarray:
-        q = np.asarray(q, dtype=float)
-        if q.shape != (N_PLANNED,):
-            raise ShapeError(f"{name} must have shape ({N_PLANNED},), got {q.shape}")
-        if not np.all(np.isfinite(q)):
-            raise NonFiniteError(f"{name} holds NaN or Inf")
-        if np.any(q < self.limits.lower) or np.any(q > self.limits.upper):
-            raise BoundsError(f"{name} = {q} is outside the joint limits")
-        return q
+        return within(name, as_vector(name, q, N_PLANNED), self.limits.lower, self.limits.upper, "the joint limits")
 
     def with_goal(self, q_goal: np.ndarray) -> GraspPlanningProblem:
         """The same problem with another goal (a re-plan after the target moved); shares the obstacle cells."""
@@ -143,8 +132,8 @@ class GraspPlanningProblem:
 
     def trajectories(self, X: np.ndarray) -> TwoStageQuintic:
         """Two-stage quintics of candidates X (P, 17) laid out as eq 17 (A_e is the goal acceleration A_g)."""
-        X = np.asarray(X, dtype=float)
-        if X.ndim != 2 or X.shape[1] != N_VAR:
+        X = as_array("X", X, (N_VAR,))
+        if X.ndim != 2:
             raise ShapeError(f"X must have shape (P, {N_VAR}), got {X.shape}")
         T_a, T_b = X[:, 0], X[:, 1]
         A_s, Th_m, Om_m, A_m, A_e = (X[:, 2 + 3 * k : 5 + 3 * k] for k in range(5))

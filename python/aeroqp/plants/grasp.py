@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from aeroqp.errors import BoundsError, ShapeError
+from aeroqp.force._checks import as_array, as_scalar, as_vector
 from aeroqp.models import grasp_octocopter
 from aeroqp.plants.multirotor import MultirotorParams, MultirotorPlant, WindGust
-from aeroqp.vision.camera import PitchCameraRig, as_pose, invert_pose
+from aeroqp.vision.camera import PitchCameraRig, invert_pose
 
 
 @dataclass(frozen=True)
@@ -89,9 +89,7 @@ class GraspPlant:
     ) -> None:
         self.params = GraspPlantParams() if params is None else params
         self.rig = PitchCameraRig() if rig is None else rig
-        zeta0 = np.asarray(zeta0, dtype=float)
-        if zeta0.shape != (10,):
-            raise ShapeError(f"zeta0 must have shape (10,), got {zeta0.shape}")
+        zeta0 = as_vector("zeta0", zeta0, 10)
         p = self.params
         self.vehicle = MultirotorPlant(
             zeta0,
@@ -104,9 +102,7 @@ class GraspPlant:
         self.robot = grasp_octocopter.build()
         self.T_world_target = T_world_target
         self.rng = rng
-        if abs(tilt0) > p.tilt_range_rad:
-            raise BoundsError(f"tilt0 = {tilt0} rad is outside the servo range +-{p.tilt_range_rad}")
-        self.tilt = float(tilt0)
+        self.tilt = as_scalar("tilt0", tilt0, low=-p.tilt_range_rad, high=p.tilt_range_rad)  # the servo range
         self._next_capture = 0.0
         self._pending: list[Detection] = []
 
@@ -157,7 +153,7 @@ class GraspPlant:
     def true_T_camera_target(self) -> np.ndarray:
         """The exact tag pose in the optical frame now (4, 4)."""
         T_world_camera = self.T_world_vehicle() @ self.rig.T_vehicle_camera(self.tilt)
-        return invert_pose(T_world_camera) @ as_pose("T_world_target", self.T_world_target(self.t))
+        return invert_pose(T_world_camera) @ as_array("T_world_target", self.T_world_target(self.t), (4, 4))
 
     def _capture(self) -> None:
         p = self.params

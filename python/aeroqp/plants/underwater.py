@@ -27,7 +27,7 @@ import numpy as np
 
 from aeroqp import _core
 from aeroqp.errors import BoundsError
-from aeroqp.force._checks import as_scalar, as_vector
+from aeroqp.force._checks import as_scalar, as_vector, instance_of, scalar_field, unit_vector, within
 from aeroqp.planning.pipe_path import Pipe
 
 VEHICLE_AXES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
@@ -82,8 +82,8 @@ class VehicleParams:
             object.__setattr__(self, name, arr)
         if np.any(self.mass <= 0.0) or np.any(self.thruster_time_constant <= 0.0):
             raise BoundsError("mass and thruster_time_constant must be > 0 on every axis")
-        object.__setattr__(self, "weight", as_scalar("weight", self.weight, low=0.0))
-        object.__setattr__(self, "metacentric_height", as_scalar("metacentric_height", self.metacentric_height))
+        scalar_field(self, "weight", low=0.0)
+        scalar_field(self, "metacentric_height")
 
 
 @dataclass(frozen=True)
@@ -101,11 +101,9 @@ class ArmParams:
     """Mechanical stops this far outside the model's joint limits, rad."""
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "dead_band", as_scalar("dead_band", self.dead_band, low=0.0))
-        object.__setattr__(
-            self, "time_constant", as_scalar("time_constant", self.time_constant, low=0.0, strict_low=True)
-        )
-        object.__setattr__(self, "stop_margin", as_scalar("stop_margin", self.stop_margin, low=0.0))
+        for name in ("dead_band", "stop_margin"):
+            scalar_field(self, name, low=0.0)
+        scalar_field(self, "time_constant", low=0.0, strict_low=True)
 
 
 @dataclass(frozen=True)
@@ -128,8 +126,8 @@ class ContactParams:
 
     def __post_init__(self) -> None:
         for name in ("stiffness", "damping", "friction", "force_noise", "torque_noise"):
-            object.__setattr__(self, name, as_scalar(name, getattr(self, name), low=0.0))
-        object.__setattr__(self, "slip_speed", as_scalar("slip_speed", self.slip_speed, low=0.0, strict_low=True))
+            scalar_field(self, name, low=0.0)
+        scalar_field(self, "slip_speed", low=0.0, strict_low=True)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -194,9 +192,7 @@ class UnderwaterPlant:
         seed: int = 0,
     ) -> None:
         self.robot = robot
-        if not isinstance(pipe, Pipe):
-            raise BoundsError(f"pipe must be a Pipe, got {type(pipe).__name__}")
-        self.pipe = pipe
+        self.pipe = instance_of("pipe", pipe, Pipe)
         self.vehicle = vehicle or VehicleParams()
         self.arm = arm or ArmParams()
         self.contact = contact or ContactParams()
@@ -205,18 +201,14 @@ class UnderwaterPlant:
         robot.frame_id(sensor_frame)  # UnknownNameError when the model has no such frame
         self._ee_id = robot.frame_id(robot.ee_frame)
         self._J_tip = np.zeros((6, robot.n_dof), order="F")
-        g = as_vector("gravity_world", gravity_world, 3)
-        if np.linalg.norm(g) == 0.0:
-            raise BoundsError("gravity_world must be non-zero")
-        self._down_world = g / np.linalg.norm(g)
+        self._down_world = unit_vector("gravity_world", gravity_world)
         n = robot.n_dof
         self.zeta = as_vector("zeta0", zeta0, n)
         self.n_arm = n - 6
         self._q_lo = robot.lower - self.arm.stop_margin
         self._q_hi = robot.upper + self.arm.stop_margin
         self._qdot_max = np.where(np.isfinite(robot.velocity_limit), robot.velocity_limit, np.inf)
-        if np.any(self.zeta[6:] < self._q_lo) or np.any(self.zeta[6:] > self._q_hi):
-            raise BoundsError(f"zeta0 joints {self.zeta[6:]} lie outside the mechanical stops")
+        within("zeta0 joints", self.zeta[6:], self._q_lo, self._q_hi, "the mechanical stops")
         # exact discretisation of the first-order lags over one step
         self._thrust_alpha = 1.0 - np.exp(-self.dt / self.vehicle.thruster_time_constant)
         self._joint_alpha = 1.0 - np.exp(-self.dt / self.arm.time_constant)

@@ -11,22 +11,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from aeroqp.errors import NonFiniteError, ShapeError
-
-
-def as_pose(name: str, T: np.ndarray) -> np.ndarray:
-    """T as a float array of shape (..., 4, 4) with finite values; typed errors name the argument."""
-    T = np.asarray(T, dtype=float)
-    if T.shape[-2:] != (4, 4):
-        raise ShapeError(f"{name} must have shape (..., 4, 4), got {T.shape}")
-    if not np.all(np.isfinite(T)):
-        raise NonFiniteError(f"{name} holds NaN or Inf")
-    return T
+from aeroqp.force._checks import as_array
 
 
 def invert_pose(T: np.ndarray) -> np.ndarray:
     """Inverse of rigid transforms T (..., 4, 4): [R^T, -R^T t; 0, 1]."""
-    T = as_pose("T", T)
+    T = as_array("T", T, (4, 4))
     out = np.zeros_like(T)
     Rt = np.swapaxes(T[..., :3, :3], -1, -2)
     out[..., :3, :3] = Rt
@@ -59,9 +49,7 @@ class PinholeCamera:
         The projection model is left out of seed 001 ("we omit the description of the camera's projection
         model"); this is the standard pinhole u = fx x / z + cx, v = fy y / z + cy.
         """
-        p = np.asarray(p_camera, dtype=float)
-        if p.shape[-1] != 3:
-            raise ShapeError(f"p_camera must have shape (..., 3), got {p.shape}")
+        p = as_array("p_camera", p_camera, (3,))
         z = p[..., 2]
         safe_z = np.where(z > 1e-6, z, 1.0)
         uv = np.stack([self.fx * p[..., 0] / safe_z + self.cx, self.fy * p[..., 1] / safe_z + self.cy], axis=-1)
@@ -109,4 +97,4 @@ class PitchCameraRig:
 
     def T_vehicle_target(self, tilt: float, T_camera_target: np.ndarray) -> np.ndarray:
         """Observation model, seed 001 eq 9: T_a^b = T_r^b T_c^r T_a^c (target in the vehicle frame)."""
-        return self.T_vehicle_servo(tilt) @ self.T_servo_camera @ as_pose("T_camera_target", T_camera_target)
+        return self.T_vehicle_servo(tilt) @ self.T_servo_camera @ as_array("T_camera_target", T_camera_target, (4, 4))

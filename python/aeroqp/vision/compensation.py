@@ -12,8 +12,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from aeroqp.force._checks import as_array
 from aeroqp.models import grasp_arm, grasp_octocopter
-from aeroqp.vision.camera import as_pose, invert_pose
+from aeroqp.vision.camera import invert_pose
 
 
 def compensated_ee_pose(
@@ -23,9 +24,9 @@ def compensated_ee_pose(
 
     All (..., 4, 4) in the vehicle frame; returns the compensated gripper pose (..., 4, 4).
     """
-    T_now = as_pose("T_vehicle_target_now", T_vehicle_target_now)
-    T_0 = as_pose("T_vehicle_target_0", T_vehicle_target_0)
-    T_e = as_pose("T_vehicle_ee_planned", T_vehicle_ee_planned)
+    T_now = as_array("T_vehicle_target_now", T_vehicle_target_now, (4, 4))
+    T_0 = as_array("T_vehicle_target_0", T_vehicle_target_0, (4, 4))
+    T_e = as_array("T_vehicle_ee_planned", T_vehicle_ee_planned, (4, 4))
     T_ee_target = invert_pose(T_e) @ T_0  # eq 20: T_a^e(t) = T_b^e(t) T_a^b(0)
     return T_now @ invert_pose(T_ee_target)  # eq 21: T_er^b(t) = T_a^b(t) T_e^a(t)
 

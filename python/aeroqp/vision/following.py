@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from aeroqp.errors import BoundsError, NonFiniteError, ShapeError
+from aeroqp.errors import BoundsError
+from aeroqp.force._checks import as_scalar, as_vector
 
 # seed 001 Sec. 6.3 and 7.2
 FOLLOW_RATE_HZ = 100.0
@@ -36,22 +37,13 @@ class TimeDifferentialFilter:
     def __post_init__(self) -> None:
         if self.n < 1:
             raise BoundsError(f"n must be >= 1, got {self.n}")
-        if not (np.isfinite(self.T1) and self.T1 > 0.0):
-            raise BoundsError(f"T1 must be a positive time, got {self.T1}")
-
-    def _angles(self, name: str, value: np.ndarray) -> np.ndarray:
-        arr = np.asarray(value, dtype=float)
-        if arr.shape != (self.n,):
-            raise ShapeError(f"{name} must have shape ({self.n},), got {arr.shape}")
-        if not np.all(np.isfinite(arr)):
-            raise NonFiniteError(f"{name} holds NaN or Inf")
-        return arr.copy()
+        self.T1 = as_scalar("T1", self.T1, low=0.0, strict_low=True)
 
     def command(self, t: float, theta_et: np.ndarray, theta_st: np.ndarray) -> None:
         """A new target theta_et (n,) received at time t (s), from the measured angles theta_st (n,)."""
         self._t_st = float(t)
-        self._theta_et = self._angles("theta_et", theta_et)
-        self._theta_st = self._angles("theta_st", theta_st)
+        self._theta_et = as_vector("theta_et", theta_et, self.n)
+        self._theta_st = as_vector("theta_st", theta_st, self.n)
 
     def output(self, t: float) -> np.ndarray:
         """The joint output Theta(t) (n,) of eq 23; before the first command, raises BoundsError."""
