@@ -18,7 +18,8 @@ from aeroqp import progress, scenarios
 
 def trial_metrics(name: str, seed: int, duration: float | None, options: dict[str, Any]) -> dict[str, Any]:
     """Run one trial of scenario ``name`` and return its metrics (picklable, for worker processes)."""
-    return dict(scenarios.run(name, seed=seed, duration=duration, **options).metrics)
+    with progress.silenced():  # the batch's own bar counts the trials
+        return dict(scenarios.run(name, seed=seed, duration=duration, **options).metrics)
 
 
 def run_trials(

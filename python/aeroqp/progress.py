@@ -3,13 +3,38 @@
 from __future__ import annotations
 
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 from tqdm import tqdm
 
+_silenced = 0
+"""Depth of :func:`silenced` blocks in this process: bars made inside one are never shown."""
 
-def bar(total: int, desc: str, unit: str = "step") -> tqdm:
-    """A tqdm bar of ``total`` units on stderr, shown only when stderr is a terminal (silent in logs and tests).
+
+@contextmanager
+def silenced() -> Iterator[None]:
+    """No bar is shown inside the block (batch workers: the batch shows one bar for all the trials)."""
+    global _silenced
+    _silenced += 1
+    try:
+        yield
+    finally:
+        _silenced -= 1
+
+
+def bar(total: int | None, desc: str, unit: str = "step") -> tqdm:
+    """A tqdm bar of ``total`` units (None: a counter) on stderr, shown only when stderr is a terminal (silent
+    in logs and tests).
 
     Use as ``with bar(n, "girona-pipe") as b: ... b.update()``; the bar is removed when it closes.
     """
-    return tqdm(total=total, desc=desc, unit=unit, leave=False, disable=not sys.stderr.isatty())
+    return tqdm(total=total, desc=desc, unit=unit, leave=False, disable=_silenced > 0 or not sys.stderr.isatty())
+
+
+def steps(n: int, desc: str, unit: str = "step") -> Iterator[int]:
+    """``range(n)`` counted on a :func:`bar`; the bar closes when the loop ends or is left early."""
+    with bar(n, desc, unit) as shown:
+        for k in range(n):
+            yield k
+            shown.update()

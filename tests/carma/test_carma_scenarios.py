@@ -74,11 +74,12 @@ def test_workspace_sweep_at_ten_degrees():
     assert np.all(np.linalg.norm(p_ref, axis=1) < m["max_reach_m"])
 
 
-def test_headline_demo_and_track_cli_write_figure_and_json(tmp_path):
-    assert scenarios.HEADLINE == "carma-workspace"
-    assert cli.main(["demo", "--plot", str(tmp_path / "demo.png"), "--json", str(tmp_path / "demo.json")]) == 0
-    assert (tmp_path / "demo.png").stat().st_size > 10_000
-    assert json.loads((tmp_path / "demo.json").read_text())["n_configurations"] == 19**4
+def test_workspace_and_track_cli_write_figure_and_json(tmp_path):
+    assert scenarios.HEADLINE == "girona-pipe"  # the demo is seed 002's full stack (tests/product/test_cli_demo.py)
+    assert cli.main(["scenario", "carma-workspace", "--plot", str(tmp_path / "ws.png"),
+                     "--json", str(tmp_path / "ws.json")]) == 0
+    assert (tmp_path / "ws.png").stat().st_size > 10_000
+    assert json.loads((tmp_path / "ws.json").read_text())["n_configurations"] == 19**4
     assert cli.main(["scenario", "carma-track", "--duration", "1.5", "--plot", str(tmp_path / "track.png"),
                      "--json", str(tmp_path / "track.json")]) == 0
     metrics = json.loads((tmp_path / "track.json").read_text())

@@ -45,7 +45,9 @@ class ScenarioSpec:
 
 _REGISTRY: dict[str, ScenarioSpec] = {}
 _MODULES: tuple[str, ...] = ("carma_track", "carma_workspace", "grasp", "girona_pipe", "arcas_fov")
-HEADLINE: str | None = "carma-workspace"
+HEADLINE: str | None = "girona-pipe"
+"""What ``aeroqp demo`` / ``make demo`` runs: the most complete reproduction (seed 002: plant, F/T sensor,
+adaptive admittance, strict hierarchy with joint limits and Algorithm 1, Figs. 4-8; ~25-35 s)."""
 
 
 def register(name: str, description: str, options: dict[str, str] | None = None, success_metric: str | None = None):

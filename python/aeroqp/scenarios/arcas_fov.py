@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import aeroqp as aq
-from aeroqp import tasks
+from aeroqp import progress, tasks
 from aeroqp.behaviors import (
     EEC_MJL,
     FOV_MJL,
@@ -247,7 +247,7 @@ def simulate(P: Params, seed: int, duration_s: float, *, no_compensation: bool =
             "sigma_mjl1", "sigma_mjl2", "state2_iv", "gamma")
     log: dict[str, list] = {k: [] for k in keys}
     states2: list[str] = []
-    for k in range(int(round(duration_s / P.dt_kin_s))):
+    for k in progress.steps(int(round(duration_s / P.dt_kin_s)), NAME):
         t = k * P.dt_kin_s
         z1, z2 = plant1.zeta, plant2.zeta
         p1, p2 = z1[:3], z2[:3]

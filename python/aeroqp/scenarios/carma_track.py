@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+from aeroqp import progress
 from aeroqp.control.filters import SecondOrderLowPass
 from aeroqp.control.pid import PID
 from aeroqp.dynamics.planar_rnea import PlanarArm
@@ -113,7 +114,7 @@ def run(seed: int = 0, duration: float | None = None, no_friction: bool = False)
     u = np.empty((n, 4))
     filtered = np.empty((n, 3, 4))
     motion = np.empty((n, PLANT_SUBSTEPS, 3, 4))
-    for k in range(n):
+    for k in progress.steps(n, "carma-track"):
         theta[k] = plant.theta
         reading = plant.read_potentiometers()
         filtered[k] = derivative_filter.update(reading)

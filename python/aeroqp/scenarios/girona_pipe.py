@@ -29,7 +29,7 @@ import numpy as np
 from scipy.optimize import brentq, least_squares
 
 import aeroqp as aq
-from aeroqp import _core, models
+from aeroqp import _core, models, progress
 from aeroqp.errors import BoundsError
 from aeroqp.force import AdmittanceModel, AdmittanceParams, feedforward_wrench
 from aeroqp.planning.pipe_path import Pipe, PipePath, rectangle_vertices
@@ -393,7 +393,7 @@ def run(
     prev_locked: set[int] = set()
     locking_events = 0
     n_steps = int(round(duration / CONTROL_PERIOD_S))
-    for _ in range(n_steps):
+    for _ in progress.steps(n_steps, "girona-pipe"):
         t = plant.time
         following = t_path is not None
         h_sensor = plant.sensor_reading()

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeroqp import progress
 from aeroqp.errors import BoundsError
 from aeroqp.models import grasp_arm, grasp_octocopter
 from aeroqp.planning.clearance import PlanarLinkClearance, segment_point_distance
@@ -247,6 +248,7 @@ def _execute(
     comp_failures, k = 0, 0
     q_cmd = plant.q
     t_close = np.inf
+    shown = progress.bar(None, "grasp")  # the end (gripper closing) is known only once the plan is made
     while plant.t < min(t_close, t_end) - 1e-9:
         for det in plant.poll():
             latest = det
@@ -281,6 +283,8 @@ def _execute(
         rec["grasp_error"].append(T_world_ee[:3, :3].T @ (p_grasp - T_world_ee[:3, 3]))
         rec["shake"].append(float(np.linalg.norm(plant.zeta[:3] - hover)))
         rec["clearance"].append(float(d.min()))
+        shown.update()
+    shown.close()
     series = {key: np.asarray(v) for key, v in rec.items()}
     error_close = series["grasp_error"][-1] if len(series["t"]) else np.full(3, np.inf)
     if planned is None or planned.grasp_plan is None:
