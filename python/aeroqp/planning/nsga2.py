@@ -9,7 +9,7 @@ everything that draws random numbers or ranks: the random permutations of the bi
 ``SBX._do``, ``PM._do``, ``NonDominatedSorting`` and the crowding distance with ``randomized_argsort``. It
 draws from the random generator in pymoo's order, so for the same seed and initial population it returns
 the population pymoo's ``NSGA2`` returns (tests/grasp/test_nsga2.py compares them). The steps, as in pymoo
-0.6 (Deb et al. 2002, NSGA-II):
+0.6.2 (Deb et al. 2002, NSGA-II):
 
 1. binary tournament with constraint domination (pymoo's ``binary_tournament``, "comp_by_dom_and_crowding"):
    if either candidate is infeasible the smaller violation wins; else a dominating one wins, else the larger
