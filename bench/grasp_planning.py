@@ -66,6 +66,8 @@ def _loop(evaluate, xl, xu, X0, s: NSGA2Settings, seed: int) -> float:
 
 def run(build_dir: str | Path = "build/dev", repeats: int = 9) -> dict:
     """Timings of the planner on the nominal grasp scene (``build_dir`` unused: Python + the _core module)."""
+    if repeats < 1:
+        raise ValueError(f"repeats must be >= 1, got {repeats}")
     del build_dir
     load_before = [round(x, 2) for x in os.getloadavg()]
     t0 = time.perf_counter()
@@ -98,15 +100,16 @@ def run(build_dir: str | Path = "build/dev", repeats: int = 9) -> dict:
     for _ in range(20):
         problem.evaluate(X)
     evals = []
-    for _ in range(300):
+    for _ in range(30 * repeats):
         t0 = time.perf_counter_ns()
         problem.evaluate(first.population_X)
         evals.append((time.perf_counter_ns() - t0) / 1e6)
     box = -np.ones(N_VAR), np.ones(N_VAR)
     X_box = np.random.default_rng(0).uniform(*box, (settings.pop_size, N_VAR))
-    loop_trivial = [_loop(_trivial, *box, X_box, settings, k) for k in range(5)]
-    pymoo_trivial = [_pymoo_class(_trivial, *box, X_box, settings, k) for k in range(3)]
-    pymoo_plan = [_pymoo_class(problem.evaluate, problem.xl, problem.xu, X, settings, k) for k in range(3)]
+    n_compare = min(3, repeats)  # pymoo's class is slow: at most three runs each
+    loop_trivial = [_loop(_trivial, *box, X_box, settings, k) for k in range(n_compare)]
+    pymoo_trivial = [_pymoo_class(_trivial, *box, X_box, settings, k) for k in range(n_compare)]
+    pymoo_plan = [_pymoo_class(problem.evaluate, problem.xl, problem.xu, X, settings, k) for k in range(n_compare)]
 
     def medians(q: list[tuple[float, float]]) -> dict[str, float]:
         a = np.asarray(q)

@@ -12,7 +12,7 @@ import platform
 import sys
 from pathlib import Path
 
-PIECES: tuple[str, ...] = ("kinematics", "carma", "hqp", "girona_pipe", "seed000", "control")
+PIECES: tuple[str, ...] = ("kinematics", "carma", "hqp", "girona_pipe", "seed000", "control", "grasp_planning")
 
 
 def main(argv: list[str] | None = None) -> int:
