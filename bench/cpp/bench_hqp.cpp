@@ -4,7 +4,7 @@
 // active by narrow limits), the same shape at 50 DOF, and a scaling sweep n = 8..64 with 1-8 levels.
 // Prints one JSON array to stdout: per problem and backend, median / p99 in ns and mean iterations.
 //
-// usage: bench_hqp [--solves N] [--quick]
+// usage: bench_hqp [--solves N] [--quick] [--only PREFIX] [--backend NAME]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -140,10 +140,13 @@ Timing run(Bench& b, Backend backend, int solves) {
 int main(int argc, char** argv) {
   int solves = 20000;
   bool quick = false;
+  std::string only, only_backend;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--solves" && i + 1 < argc) solves = std::stoi(argv[++i]);
     if (a == "--quick") quick = true;
+    if (a == "--only" && i + 1 < argc) only = argv[++i];
+    if (a == "--backend" && i + 1 < argc) only_backend = argv[++i];
   }
   std::vector<Bench> benches;
   benches.push_back(uvms(8, false));
@@ -154,6 +157,7 @@ int main(int argc, char** argv) {
   std::printf("[");
   bool first = true;
   for (Bench& b : benches) {
+    if (b.name.rfind(only, 0) != 0) continue;
     std::vector<Backend> backends{Backend::ActiveSet};
     const bool headline = b.name.rfind("uvms", 0) == 0;
     if (!b.has_inequalities) {
@@ -164,6 +168,7 @@ int main(int argc, char** argv) {
     }
     if (headline && !quick) backends.push_back(Backend::Cascade);
     for (Backend backend : backends) {
+      if (!only_backend.empty() && only_backend != to_string(backend)) continue;
       const int count = backend == Backend::Cascade ? std::max(200, solves / 20) : (headline ? solves : solves / 10);
       const Timing t = run(b, backend, quick ? std::max(100, count / 20) : count);
       std::printf("%s\n {\"problem\": \"%s\", \"backend\": \"%s\", \"n\": %ld, \"levels\": %d, \"median_ns\": %.1f, "

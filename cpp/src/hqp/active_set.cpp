@@ -42,16 +42,22 @@ class ActiveSetLevels {
   void begin_level(int k);
   int solve_level(int k, SolveStatus& status);
   void finish_level(int k);
-  bool eqp(Index& dependent);
+  bool tight(Index pos) const;
+  void eqp();
+  void sync_ws();
+  bool drop_pending();
   void build_objective();
+  void refresh_residuals();
   double ratio_test(int& kind, Index& which, std::int8_t& side, Index skip_soft) const;
   bool multipliers_ok(Index& worst);
   bool kkt_at_trial();
   void apply_step(double t);
   void add_ws(Index id, std::int8_t side);
   void remove_ws(Index pos);
+  void truncate_qr(Index pos);
   void clear_ws();
   void soft_from_values();
+  void set_soft(Index row, std::int8_t state);
 
   const Settings& s_;
   Workspace& w_;
@@ -63,6 +69,8 @@ class ActiveSetLevels {
   // The last EQP factorized the whole reduced objective (no working set, no damping): its QR is reusable
   // for the null-space update when the objective rows are exactly the rows frozen by the level.
   bool objective_qr_reusable_ = false;
+  // The objective rows (OZ) must be rebuilt (new level, soft states changed); MT must be rebuilt from OZ.
+  bool obj_dirty_ = true, mt_dirty_ = true;
 };
 
 bool ActiveSetLevels::usable(Index id, int side) const {
@@ -78,16 +86,97 @@ void ActiveSetLevels::add_ws(Index id, std::int8_t side) {
   a_.in_ws[static_cast<std::size_t>(id)] = side;
 }
 
+void ActiveSetLevels::truncate_qr(Index pos) {
+  // The reflectors of the members before pos stay valid; MT loses the ones after (undone in reverse).
+  if (pos >= a_.qr_w.size()) return;
+  if (!mt_dirty_ && a_.mt_applied > pos) {
+    a_.qr_w.apply_q_columns(a_.MT.topLeftCorner(a_.r, mo_), pos, a_.mt_applied);
+    a_.mt_applied = pos;
+  }
+  a_.qr_w.truncate(pos);
+}
+
 void ActiveSetLevels::remove_ws(Index pos) {
   a_.in_ws[static_cast<std::size_t>(a_.ws[static_cast<std::size_t>(pos)])] = 0;
   a_.ws.erase(a_.ws.begin() + pos);
   a_.ws_side.erase(a_.ws_side.begin() + pos);
+  if (pos < a_.gt_count) {
+    const Index r = a_.r;
+    for (Index i = pos; i + 1 < a_.gt_count; ++i) {
+      a_.GT.col(i).head(r) = a_.GT.col(i + 1).head(r);
+      a_.gt_norm[i] = a_.gt_norm[i + 1];
+    }
+    --a_.gt_count;
+  }
+  truncate_qr(pos);
 }
 
 void ActiveSetLevels::clear_ws() {
   for (Index id : a_.ws) a_.in_ws[static_cast<std::size_t>(id)] = 0;
   a_.ws.clear();
   a_.ws_side.clear();
+  a_.gt_count = 0;
+  a_.qr_w.truncate(0);
+  mt_dirty_ = true;
+}
+
+void ActiveSetLevels::set_soft(Index row, std::int8_t state) {
+  std::int8_t& st = a_.soft[static_cast<std::size_t>(row)];
+  if (st == state) return;
+  st = state;
+  obj_dirty_ = mt_dirty_ = true;
+}
+
+bool ActiveSetLevels::tight(Index pos) const {
+  const Index id = a_.ws[static_cast<std::size_t>(pos)];
+  const double b = bound(id, a_.ws_side[static_cast<std::size_t>(pos)]);
+  return std::abs(b - value(id)) <= feas_tol(b);
+}
+
+bool ActiveSetLevels::drop_pending() {
+  // Warm-started members not yet at their bound ("pending": the EQP step drives them there).
+  bool any = false;
+  for (Index pos = static_cast<Index>(a_.ws.size()) - 1; pos >= 0; --pos) {
+    if (tight(pos)) continue;
+    remove_ws(pos);
+    any = true;
+  }
+  return any;
+}
+
+void ActiveSetLevels::sync_ws() {
+  // Factorize the working-set members appended since the last call (in null-space coordinates). A member
+  // dependent on the ones before it leaves the working set; if pending members are present it is them
+  // that leave instead (their targets, not the new member, make the system inconsistent).
+  const Index r = a_.r;
+  const auto Z = a_.Z.leftCols(r);
+  Index i = a_.qr_w.size();
+  while (i < static_cast<Index>(a_.ws.size())) {
+    const Index id = a_.ws[static_cast<std::size_t>(i)];
+    if (i >= r) {  // r members already span the free space: the others are dependent
+      if (!drop_pending()) remove_ws(i);
+      i = a_.qr_w.size();
+      continue;
+    }
+    if (i >= a_.gt_count) {
+      if (id < n_) {
+        a_.GT.col(i).head(r) = Z.row(id).transpose();
+      } else {
+        a_.GT.col(i).head(r).noalias() = Z.transpose() * w_.C.row(id - n_).transpose();
+      }
+      a_.gt_norm[i] = a_.GT.col(i).head(r).norm();
+      a_.gt_count = i + 1;
+    }
+    if (a_.qr_w.append(a_.GT.col(i).head(r), s_.rank_tol * norm(id))) {
+      ++i;
+      continue;
+    }
+    if (drop_pending()) {
+      i = a_.qr_w.size();
+      continue;
+    }
+    remove_ws(i);
+  }
 }
 
 void ActiveSetLevels::soft_from_values() {
@@ -104,7 +193,7 @@ void ActiveSetLevels::soft_from_values() {
     } else if (guess < 0 && v <= w_.lo[i] + feas_tol(w_.lo[i])) {
       st = -1;
     }
-    a_.soft[static_cast<std::size_t>(i)] = st;
+    set_soft(i, st);
   }
 }
 
@@ -123,6 +212,9 @@ void ActiveSetLevels::begin_level(int k) {
   const Index r = a_.r;
   a_.y0 = w_.y;
   objective_qr_reusable_ = false;
+  a_.gt_count = 0;
+  a_.qr_w.reset(r);
+  obj_dirty_ = mt_dirty_ = true;
   // Values of this level's rows (apply_step only keeps the rows of the levels solved so far current).
   if (mi_ > 0) a_.Cy.segment(ib_, mi_).noalias() = w_.C.middleRows(ib_, mi_) * w_.y;
   if (r > 0 && me_ > 0) a_.EZ.topLeftCorner(me_, r).noalias() = w_.E.middleRows(eb_, me_) * a_.Z.leftCols(r);
@@ -171,44 +263,50 @@ void ActiveSetLevels::build_objective() {
   }
 }
 
-bool ActiveSetLevels::eqp(Index& dependent) {
+void ActiveSetLevels::refresh_residuals() {
+  for (Index i = 0; i < mo_; ++i) {
+    const Index row = a_.obj_rows[static_cast<std::size_t>(i)];
+    a_.res[i] = a_.obj_target[i] - (row >= 0 ? w_.E.row(row).dot(w_.y) : a_.Cy[~row]);
+  }
+}
+
+void ActiveSetLevels::eqp() {
   // Equality-constrained least squares from the current y: the working-set constraints pinned at their
   // bounds, the objective rows in least squares; y + d is the minimiser.
+  sync_ws();
   const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
   const auto Z = a_.Z.leftCols(r);
   for (Index i = 0; i < nw; ++i) {
     const Index id = a_.ws[static_cast<std::size_t>(i)];
-    if (i >= r) {
-      dependent = i;
-      return false;
-    }
-    if (id < n_) {
-      a_.GT.col(i).head(r) = Z.row(id).transpose();
-    } else {
-      a_.GT.col(i).head(r).noalias() = Z.transpose() * w_.C.row(id - n_).transpose();
-    }
-    a_.rhs[i] = bound(id, a_.ws_side[static_cast<std::size_t>(i)]) - value(id);
-  }
-  if (nw > 0) {
-    a_.qr_w.matrix(r, nw) = a_.GT.topLeftCorner(r, nw);
-    a_.qr_w.factorize(false, 0.0);
-    for (Index i = 0; i < nw; ++i) {
-      if (std::abs(a_.qr_w.r(i, i)) <= s_.rank_tol * norm(a_.ws[static_cast<std::size_t>(i)])) {
-        dependent = i;
-        return false;
-      }
-    }
+    const double b = bound(id, a_.ws_side[static_cast<std::size_t>(i)]);
+    const double gap = b - value(id);
+    // A member already at its bound (to the feasibility tolerance) does not move: at a degenerate vertex
+    // the step is then exactly 0 instead of rounding noise that a dependent constraint would block.
+    a_.rhs[i] = std::abs(gap) <= feas_tol(b) ? 0.0 : gap;
   }
   // z = R^-T rhs: the components of the step that reach the working-set bounds.
   auto z = a_.z.head(nw);
   z = a_.rhs.head(nw);
-  if (nw > 0) a_.qr_w.r_block_transpose(nw).solveInPlace(z);
-  build_objective();
+  a_.qr_w.solve_rt(z);
+  if (obj_dirty_) {
+    build_objective();
+    obj_dirty_ = false;
+    mt_dirty_ = true;
+  } else {
+    refresh_residuals();
+  }
   const Index rp = r - nw;
   // (O Z)^T with Q_W^T applied: its first nw rows act on z, the other rp rows on the free part u.
   auto MT = a_.MT.topLeftCorner(r, mo_);
-  MT = a_.OZ.topLeftCorner(mo_, r).transpose();
-  if (nw > 0) a_.qr_w.apply_qt_columns(MT);
+  if (mt_dirty_) {
+    MT = a_.OZ.topLeftCorner(mo_, r).transpose();
+    a_.mt_applied = 0;
+    mt_dirty_ = false;
+  }
+  if (a_.mt_applied < nw) {
+    a_.qr_w.apply_qt_columns(MT, a_.mt_applied, nw);
+    a_.mt_applied = nw;
+  }
   auto g = a_.g.head(mo_);
   g = a_.res.head(mo_);
   if (nw > 0) g.noalias() -= MT.topRows(nw).transpose() * z;
@@ -265,7 +363,6 @@ bool ActiveSetLevels::eqp(Index& dependent) {
   a_.d.noalias() = Z * dy;
   const Index rows = ib_ + mi_;
   if (rows > 0) a_.Cd.head(rows).noalias() = w_.C.topRows(rows) * a_.d;
-  return true;
 }
 
 double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, Index skip_soft) const {
@@ -343,12 +440,12 @@ bool ActiveSetLevels::multipliers_ok(Index& worst) {
   a_.qr_w.apply_qt(grad);
   auto mu = a_.mu.head(nw);
   mu = grad.head(nw);
-  a_.qr_w.r_block(nw).solveInPlace(mu);
+  a_.qr_w.solve_r(mu);
   double best = s_.feasibility_tol * (1.0 + gnorm);
   for (Index i = 0; i < nw; ++i) {
     const Index id = a_.ws[static_cast<std::size_t>(i)];
     if (lower(id) == upper(id)) continue;
-    const double wrong = a_.ws_side[static_cast<std::size_t>(i)] * mu[i] * a_.GT.col(i).head(r).norm();
+    const double wrong = a_.ws_side[static_cast<std::size_t>(i)] * mu[i] * a_.gt_norm[i];
     if (wrong > best) {
       best = wrong;
       worst = i;
@@ -415,17 +512,20 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
       const std::int8_t sd = a_.guess_side[base + static_cast<std::size_t>(i)];
       if (usable(id, sd) && !a_.in_ws[static_cast<std::size_t>(id)]) add_ws(id, sd);
     }
-    for (Index row = ib_; row < ib_ + mi_; ++row) {
-      a_.soft[static_cast<std::size_t>(row)] = a_.soft_guess[static_cast<std::size_t>(row)];
-    }
+    for (Index row = ib_; row < ib_ + mi_; ++row) set_soft(row, a_.soft_guess[static_cast<std::size_t>(row)]);
     ++it;
-    Index dep = -1;
-    while (!eqp(dep)) remove_ws(dep);
+    eqp();
     done = kkt_at_trial();
   }
   if (!done) {
-    clear_ws();
-    for (std::size_t i = 0; i < a_.ws_init.size(); ++i) add_ws(a_.ws_init[i], a_.ws_init_side[i]);
+    // Primal active set from y_start. After a failed warm trial the guessed working set is kept: its
+    // members not yet at their bound are driven there by the EQP steps (feasible all the way, since they
+    // start inside their bounds), so a cycle whose active set changed by a few constraints costs a few
+    // iterations instead of a cold start. Cold: the working set inherited from the level above.
+    if (!(s_.warm_start && a_.guess_valid)) {
+      clear_ws();
+      for (std::size_t i = 0; i < a_.ws_init.size(); ++i) add_ws(a_.ws_init[i], a_.ws_init_side[i]);
+    }
     soft_from_values();
     Index last_flip = -1;
     while (true) {
@@ -434,11 +534,7 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
         objective_qr_reusable_ = false;
         break;
       }
-      Index dep = -1;
-      if (!eqp(dep)) {
-        remove_ws(dep);
-        continue;
-      }
+      eqp();
       int kind = 0;
       Index which = -1;
       std::int8_t side = 0;
@@ -450,7 +546,7 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
         continue;
       }
       if (kind == 2) {
-        a_.soft[static_cast<std::size_t>(which)] = side;
+        set_soft(which, side);
         if (t == 0.0) last_flip = which;
         continue;
       }
@@ -585,7 +681,10 @@ void setup_active_set(Workspace& w) {
   a.res.setZero(obj_max);
   a.obj_rows.assign(static_cast<std::size_t>(obj_max), 0);
   a.GT.setZero(n, n);
-  a.qr_w.reserve(n, n, obj_max);
+  a.qr_w.reserve(n);
+  a.gt_norm.setZero(n);
+  a.gt_count = 0;
+  a.mt_applied = 0;
   a.qr_m.reserve(n, obj_max);
   a.qr_l.reserve(obj_max + n, n);
   a.qr_f.reserve(n, obj_max);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "aeroqp/hqp/settings.hpp"
+#include "aeroqp/hqp/working_set_qr.hpp"
 #include "aeroqp/linalg/dls.hpp"
 #include "aeroqp/linalg/householder_qr.hpp"
 #include "aeroqp/linalg/manipulability.hpp"
@@ -40,11 +41,15 @@ struct ActiveSetWork {
   Eigen::VectorXd Cy, Cd;    ///< values and step of every inequality row
   Eigen::MatrixXd EZ, CZ;    ///< current level rows times Z
   Eigen::MatrixXd OZ;        ///< objective rows (equalities + soft-active inequalities) times Z
-  Eigen::MatrixXd MT;        ///< (O Z)^T with the working-set reflectors applied (r x objective rows)
+  Eigen::MatrixXd MT;        ///< (O Z)^T with the first mt_applied working-set reflectors applied (r x objective rows)
+  Index mt_applied = 0;
   Eigen::VectorXd obj_target, obj_norm, res;
   std::vector<Index> obj_rows;  ///< objective row: >= 0 equality row of E, < 0: inequality row ~id of C
-  Eigen::MatrixXd GT;           ///< working-set rows times Z, transposed (r x w)
-  linalg::HouseholderQr qr_w, qr_m, qr_l, qr_f;
+  Eigen::MatrixXd GT;           ///< working-set rows times Z, transposed (r x w): the first gt_count are current
+  Eigen::VectorXd gt_norm;      ///< their norms
+  Index gt_count = 0;
+  WorkingSetQr qr_w;            ///< QR of the first qr_w.size() columns of GT, updated column by column
+  linalg::HouseholderQr qr_m, qr_l, qr_f;
   std::vector<Index> ws;            ///< working set: hard constraint ids (< n: bound, >= n: row id - n of C)
   std::vector<std::int8_t> ws_side; ///< -1 at lower, +1 at upper
   std::vector<Index> ws_init;       ///< working set inherited from the level above (active at its end)

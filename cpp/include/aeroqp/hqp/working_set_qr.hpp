@@ -1,0 +1,50 @@
+#pragma once
+// QR factorization of the active-set method's working set, updated one column at a time. The columns are
+// the working-set constraint normals in null-space coordinates (rows() entries each); W = Q R with Q the
+// product H_0 H_1 ... H_{k-1} of Householder reflectors. Appending a constraint costs O(rows k) instead of
+// a refactorization; dropping member p keeps the reflectors of the members before p (the Householder QR
+// of the leading columns does not depend on the later ones) and the caller re-appends the rest.
+// linalg::HouseholderQr factorizes a whole block at once (with optional pivoting); the active set needs
+// these column updates, once per iteration, instead.
+#include <Eigen/Core>
+
+namespace aeroqp::hqp {
+
+class WorkingSetQr {
+ public:
+  /// Capacity (allocates): columns of up to max_rows entries, up to max_rows of them.
+  void reserve(Eigen::Index max_rows);
+  /// Empties the factorization for columns of `rows` entries (<= the reserved capacity).
+  void reset(Eigen::Index rows);
+  Eigen::Index rows() const { return rows_; }
+  Eigen::Index size() const { return k_; }
+
+  /// Appends column c (rows() entries). Returns false and keeps nothing when the part of c outside the
+  /// span of the columns held has norm <= tol (|R_kk| <= tol), or when size() == rows().
+  bool append(const Eigen::Ref<const Eigen::VectorXd>& c, double tol);
+  /// Keeps the first k columns.
+  void truncate(Eigen::Index k) { k_ = k < k_ ? k : k_; }
+
+  /// v (rows()) <- H_{to-1} ... H_from v: with from = 0 and to = size(), v <- Q^T v.
+  void apply_qt(Eigen::Ref<Eigen::VectorXd> v, Eigen::Index from, Eigen::Index to) const;
+  void apply_qt(Eigen::Ref<Eigen::VectorXd> v) const { apply_qt(v, 0, k_); }
+  /// v <- H_from ... H_{to-1} v: undoes apply_qt(v, from, to); with from = 0 and to = size(), v <- Q v.
+  void apply_q(Eigen::Ref<Eigen::VectorXd> v, Eigen::Index from, Eigen::Index to) const;
+  void apply_q(Eigen::Ref<Eigen::VectorXd> v) const { apply_q(v, 0, k_); }
+  /// Each column of m (rows() x c) <- H_{to-1} ... H_from column.
+  void apply_qt_columns(Eigen::Ref<Eigen::MatrixXd> m, Eigen::Index from, Eigen::Index to) const;
+  /// Each column of m <- H_from ... H_{to-1} column (undoes apply_qt_columns over the same range).
+  void apply_q_columns(Eigen::Ref<Eigen::MatrixXd> m, Eigen::Index from, Eigen::Index to) const;
+  /// z (size()) <- R^-T z.
+  void solve_rt(Eigen::Ref<Eigen::VectorXd> z) const;
+  /// z (size()) <- R^-1 z.
+  void solve_r(Eigen::Ref<Eigen::VectorXd> z) const;
+
+ private:
+  void reflect(Eigen::Index j, double* x) const;
+  Eigen::MatrixXd qr_;  ///< R on and above the diagonal, reflector j's essential part below (j, j)
+  Eigen::VectorXd tau_;
+  Eigen::Index rows_ = 0, k_ = 0;
+};
+
+}  // namespace aeroqp::hqp
