@@ -193,7 +193,8 @@ class GraspPlan:
     front_X (K, 17), front_F (K, 2) (t_g s, arc m) sorted by t_g; chosen: index into the front (the first
     member, i.e. the fastest, whose fine-grid check passes; seed 001 Sec. 5.3 takes "the first optimization
     solution"); population_X: the final population (warm start of the next re-plan); plan_time_s: wall time of
-    the NSGA-II run; q4_start, q4_goal: the wrist joint, moved by one rest-to-rest quintic over t_g.
+    :func:`plan` (initial population, NSGA-II, choice with its fine-grid check); q4_start, q4_goal: the wrist
+    joint, moved by one rest-to-rest quintic over t_g.
     """
 
     problem: GraspPlanningProblem
@@ -292,23 +293,23 @@ def plan(
     s = NSGA2Settings() if settings is None else settings
     if s.pop_size < 4 or s.generations < 1 or s.warm_generations < 1:
         raise BoundsError(f"NSGA2Settings out of range: {s}")
+    t0 = time.perf_counter()
     if warm_start is None:
         sampling, generations = initial_population(problem, s.pop_size, seed), s.generations
     else:
         sampling = np.clip(warm_start.population_X, problem.xl, problem.xu)
         generations = s.warm_generations
-    t0 = time.perf_counter()
     with bar(generations, "NSGA-II", unit="gen") if progress else nullcontext() as shown:
         result = nsga2(problem.evaluate, problem.xl, problem.xu, sampling, generations, sbx_eta=s.sbx_eta,
                        sbx_prob=s.sbx_prob, pm_eta=s.pm_eta, pm_prob=s.pm_prob, seed=seed,
                        callback=(lambda generation: shown.update()) if progress else None)
-    elapsed = time.perf_counter() - t0
     pop_X = result.X
     opt = result.optimum  # the first front, or the least violating candidate (verification will say so)
     opt_X, opt_F = result.X[opt], result.F[opt]
     order = np.lexsort((opt_F[:, 1], opt_F[:, 0]))
     front_X, front_F = opt_X[order], opt_F[order]
     chosen, verification = _choose(problem, front_X)
+    elapsed = time.perf_counter() - t0
     return GraspPlan(
         problem=problem,
         front_X=front_X,
