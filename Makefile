@@ -89,5 +89,12 @@ fuzz: venv
 	$(PIP_INSTALL) -q ".[test,fuzz]"
 	$(VPY) bench/fuzz/run.py --calls $(FUZZ_CALLS) --out $(OUT)/fuzz
 
+# Soak (not part of `make test`): 1e6 closed-loop steps of the GIRONA500 controller; NaN, memory, constraint
+# drift and the solve-time distribution (median, p99, p99.9, max) in out/soak.json.
+SOAK_STEPS ?= 1000000
+soak: install
+	mkdir -p $(OUT)
+	$(VPY) bench/soak.py --steps $(SOAK_STEPS) --json $(OUT)/soak.json
+
 clean:
 	rm -rf build $(OUT) python/aeroqp/_core*.so

@@ -16,4 +16,5 @@ void bind_planning(py::module_& m);
 void bind_linalg(py::module_& m);
 void bind_hqp(py::module_& m);
 void bind_control(py::module_& m);
+void bind_conflicts(py::module_& m);
 }  // namespace aeroqp::bindings

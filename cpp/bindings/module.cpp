@@ -13,4 +13,5 @@ PYBIND11_MODULE(_core, m) {
   aeroqp::bindings::bind_linalg(m);
   aeroqp::bindings::bind_hqp(m);
   aeroqp::bindings::bind_control(m);
+  aeroqp::bindings::bind_conflicts(m);
 }

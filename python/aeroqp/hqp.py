@@ -375,6 +375,13 @@ class HQP:
         """Forgets warm starts, activation states and locks (the next solve re-sizes)."""
         self._solver.reset()
 
+    def conflicts(self, tol: float = 1e-6) -> list[_core.HqpLevelConflict]:
+        """Infeasibility attribution of the last solve: for every unsatisfied level, its violated rows
+        (``violated``: level, task, row, violation) and the higher-level rows or variable bounds that hold
+        the solution there (``blocking``: level (-1 = bound), task, row, multiplier), or ``internal`` when
+        the level's own rows contradict each other. See cpp/include/aeroqp/hqp/conflicts.hpp."""
+        return _core.explain_conflicts(self._problem, self._solver.results, tol)
+
 
 def solve_hqp(
     levels: Sequence[Sequence[Equality | Inequality] | Equality | Inequality],

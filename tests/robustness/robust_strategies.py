@@ -5,8 +5,9 @@ Profiles: ``ci`` (the default: few, derandomised examples so the area stays well
 Every property test takes its settings from :data:`PROFILE`.
 
 An :class:`Arg` is one generated argument together with what a correct API must do with it: ``problem`` is
-None when the value is valid, else ``"dtype"`` / ``"shape"`` (ShapeError expected) or ``"nonfinite"``
-(NonFiniteError expected). ``reference`` is the plain float64 C-ordered copy of a valid value, to check that
+None when the value is valid, else ``"dtype"`` / ``"shape"`` (ShapeError expected), ``"nonfinite"``
+(NonFiniteError expected) or ``"bounds"`` (BoundsError: set by a test, e.g. for lower > upper).
+``reference`` is the plain float64 C-ordered copy of a valid value, to check that
 the memory layout or integer dtype of an argument never changes a result.
 """
 
@@ -21,7 +22,7 @@ import pytest
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
-from aeroqp.errors import AeroqpError, NonFiniteError, ShapeError
+from aeroqp.errors import AeroqpError, BoundsError, NonFiniteError, ShapeError
 
 _QUIET = [HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much]
 settings.register_profile(
@@ -40,6 +41,7 @@ EXPECTED_ERROR: dict[str, type[AeroqpError]] = {
     "dtype": ShapeError,
     "shape": ShapeError,
     "nonfinite": NonFiniteError,
+    "bounds": BoundsError,
 }
 
 SPECIAL_FLOATS = (0.0, -0.0, 1.0, -1.0, 5e-324, 1e-300, -1e-12, 1e-12, 1e12, -1e150, 1e150, 1e300, -1e300)

@@ -1,0 +1,25 @@
+"""Short soak of the GIRONA500 controller (bench/soak.py, `make soak` runs 1e6 steps): 2e4 closed-loop
+steps with no NaN, joint limits and velocity bounds held without drift, no memory growth. No timing
+assertion (timing is reported by `make soak`)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+
+import soak  # noqa: E402
+
+
+def test_short_soak():
+    report = soak.run(20_000, warmup=500)
+    assert report["steps"] == 20_000 and report["nan_steps"] == 0
+    c = report["constraints"]
+    assert c["joint_limit_violation_max"] <= 1e-3 and c["velocity_bound_violation_max"] <= 1e-9
+    assert c["joint_limit_violation_last_window"] <= c["joint_limit_violation_first_window"] + 1e-6
+    t = report["tracking"]
+    assert t["inequality_or_bound_active_fraction"] > 0.1  # the inequalities are exercised
+    assert t["ee_position_error_max_last_window_m"] <= 2.0 * t["ee_position_error_max_first_window_m"] + 1e-3
+    assert report["rss_mb"]["growth_second_half"] <= 2.0
+    assert report["passed"]
