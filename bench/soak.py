@@ -143,9 +143,9 @@ def run(steps: int, warmup: int = 2000) -> dict:
     for _ in range(warmup):
         c.step()
     gc.collect()
-    solve_ns = np.empty(steps, dtype=np.int64)
-    solve_cpu_ns = np.empty(steps, dtype=np.int64)
-    step_ns = np.empty(steps, dtype=np.int64)
+    # Filled now (np.empty / np.zeros pages become resident only when first written, which would show as
+    # RSS growth of the controller over the run).
+    solve_ns, solve_cpu_ns, step_ns = (np.full(steps, -1, dtype=np.int64) for _ in range(3))
     windows = []
     window = {"limit_violation": 0.0, "bound_violation": 0.0, "ee_error": 0.0, "best_effort": 0, "active": 0}
     nan_steps = 0

@@ -19,7 +19,8 @@ holds NaN or Inf; a valid argument never raises. Findings are recorded (not rais
 on; each distinct one is saved as a reproducer input. A crash (signal) ends the process: libFuzzer writes
 the input as ``crash-*`` under the artifact prefix.
 
-Environment: AEROQP_FUZZ_CALLS (stop after this many API calls), AEROQP_FUZZ_STATS (JSON file written
+Environment: AEROQP_FUZZ_TARGETS (comma-separated target names; default all), AEROQP_FUZZ_CALLS (stop
+after this many API calls), AEROQP_FUZZ_STATS (JSON file written
 every few seconds and at the end), AEROQP_FUZZ_FINDINGS (directory for reproducers), AEROQP_FUZZ_RAISE=1
 (re-raise the first finding: replay a reproducer with ``python fuzz_bindings.py <file>``).
 Run through ``bench/fuzz/run.py`` (``make fuzz``).
@@ -42,6 +43,9 @@ if hasattr(aeroqp, "HQP"):
     from hqp_target import hqp_target
 
     TARGETS += [hqp_target, hqp_target, hqp_target]
+if os.environ.get("AEROQP_FUZZ_TARGETS"):  # e.g. "kinematics,dh": only these targets
+    chosen = os.environ["AEROQP_FUZZ_TARGETS"].split(",")
+    TARGETS = [t for t in TARGETS if t.__name__.removesuffix("_target") in chosen]
 
 
 def one_input(data: bytes) -> None:

@@ -1,10 +1,11 @@
 """The ``hqp`` target of the fuzz harness: aq.HQP hierarchies decoded from the fuzz bytes.
 
 Sizes (1-10 variables, 1-4 levels, 1-3 tasks of 0-6 rows, sometimes of the wrong width), matrices of
-arbitrary doubles, dtypes and layouts or of a chosen scale (1e-12 .. 1e12) and rank, contradictory rows, bounds with infinite sides, variable bounds, full-model tasks with a
-passive velocity, in-place updates between solves, every backend and damping mode; after each solve the
-conflicts are explained. Besides the common oracle (typed errors only, no NaN returned), a solve must give
-a finite x inside the variable bounds, a status per level and finite residuals.
+arbitrary doubles, dtypes and layouts or of a chosen scale (1e-12 .. 1e12) and rank, contradictory rows,
+bounds with infinite sides, variable bounds, full-model tasks with a passive velocity, in-place updates
+between solves, every backend, damping mode and a few settings; after each solve the conflicts are
+explained. Besides the common oracle (typed errors only, no NaN returned), a solve must give a finite x
+inside the variable bounds, a status per level and finite residuals.
 """
 
 from __future__ import annotations
@@ -45,11 +46,14 @@ def _task(fdp, n: int, n_full: int):
         cols = fdp.ConsumeIntInRange(0, n + 2)
     A = _matrix(fdp, m, cols)
     if fdp.ConsumeBool():
-        weight = np.abs(_vector(fdp, m, bound=False)) if rarely(fdp, 3) else None
+        weight = _vector(fdp, m, bound=False) if rarely(fdp, 3) else None
+        if isinstance(weight, np.ndarray) and weight.dtype.kind in "iuf":
+            weight = np.abs(weight)
         return aq.Equality(A, _vector(fdp, m, bound=False), weight=weight)
     lower, upper = _vector(fdp, m, bound=True), _vector(fdp, m, bound=True)
-    if not rarely(fdp, 6):
-        lower, upper = np.minimum(lower, upper), np.maximum(lower, upper)
+    if not rarely(fdp, 6) and all(isinstance(v, np.ndarray) and v.shape == (m,) for v in (lower, upper)):
+        with np.errstate(all="ignore"):
+            lower, upper = np.minimum(lower, upper), np.maximum(lower, upper)
     return aq.Inequality(A, lower, upper)
 
 

@@ -28,12 +28,17 @@ TOKENS += [b"", b" ", b"\n", b'"', b"<", b">", b"/>", b"#", b"</joint>", b"<link
 DTYPES = [np.float32, np.float16, np.int64, np.uint8, np.complex128, np.bool_, object]
 
 
+SLOW_CALL_SECONDS = 0.5  # a kernel call on these small sizes takes microseconds: far slower is a finding
+
+
 class Stats:
     """Counters of the campaign and its findings (signature -> first example)."""
 
     def __init__(self) -> None:
         self.calls: dict[str, int] = {}
         self.raised: dict[str, int] = {}
+        self.seconds: dict[str, float] = {}
+        self.call_start = 0.0
         self.findings: dict[str, dict] = {}
         self.inputs = 0
         self.start = time.monotonic()
@@ -71,6 +76,7 @@ class Stats:
                 "calls": self.total_calls,
                 "calls_by_api": dict(sorted(self.calls.items())),
                 "typed_errors_by_api": dict(sorted(self.raised.items())),
+                "seconds_by_api": {k: round(v, 2) for k, v in sorted(self.seconds.items())},
                 "seconds": round(now - self.start, 1),
                 "finished": final,
                 "findings": list(self.findings.values()),
@@ -84,12 +90,23 @@ STATS = Stats()
 
 
 def call(target: str, api: str, fn, *args, bad: dict[str, str] | None = None, core: bool = False):
+    try:
+        return _call(target, api, fn, *args, bad=bad, core=core)
+    finally:
+        elapsed = time.perf_counter() - STATS.call_start
+        STATS.seconds[api] = STATS.seconds.get(api, 0.0) + elapsed
+        if elapsed > SLOW_CALL_SECONDS:
+            STATS.finding(target, "slow call", f"{api}: more than {SLOW_CALL_SECONDS} s")
+
+
+def _call(target: str, api: str, fn, *args, bad: dict[str, str] | None = None, core: bool = False):
     """Calls ``fn(*args)`` under the oracle; returns its result or None when it raised.
 
     ``bad``: argument name -> problem ("dtype", "shape", "nonfinite") the classifier found; an empty dict
     means every argument is valid; None means the validity of the arguments is not predicted.
     """
     STATS.calls[api] = STATS.calls.get(api, 0) + 1
+    STATS.call_start = time.perf_counter()
     try:
         out = fn(*args)
     except AeroqpError as exc:

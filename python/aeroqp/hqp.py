@@ -273,23 +273,25 @@ class HQP:
                 raise ShapeError(f"tasks[{i}]: expected aq.Equality or aq.Inequality, got {type(t).__name__}")
             if t._hqp is not None:
                 raise ShapeError(f"tasks[{i}]: already added to a hierarchy (create a new task)")
-        level = self._problem.add_level()
-        added: list[_Task] = []
-        try:
-            for i, t in enumerate(tasks):
-                name = t.name or f"level {level} task {i}"
-                if isinstance(t, Equality):
-                    tid = self._problem.add_equality(level, t.A, t.b, t.weight, name)
-                else:
-                    tid = self._problem.add_inequality(level, t.C, t.lower, t.upper, name)
-                t._attach(self, tid)
-                added.append(t)
-        except Exception:
-            for t in added:
-                t._hqp, t._id = None, None
-            raise
+        # The tasks are first added to a scratch problem of the same shape: a task the kernel refuses (NaN,
+        # wrong width, lower > upper) raises there and leaves this hierarchy untouched (no empty level).
+        probe = _core.HqpProblem(self.n)
+        if self.n_full != self.n:
+            probe.set_actuation(self.n_full, list(self._problem.actuated))
+        for target in (probe, self._problem):
+            level = target.add_level()
+            ids = [self._add_task(target, level, i, t) for i, t in enumerate(tasks)]
+        for t, tid in zip(tasks, ids, strict=True):
+            t._attach(self, tid)
         self._tasks.append(tasks)
         return level
+
+    @staticmethod
+    def _add_task(problem: _core.HqpProblem, level: int, i: int, t: Equality | Inequality) -> tuple[int, int]:
+        name = t.name or f"level {level} task {i}"
+        if isinstance(t, Equality):
+            return problem.add_equality(level, t.A, t.b, t.weight, name)
+        return problem.add_inequality(level, t.C, t.lower, t.upper, name)
 
     def set_bounds(self, lower: Any = None, upper: Any = None) -> None:
         """Variable bounds lower <= x <= upper (n,), +-inf allowed (None: unbounded side)."""

@@ -42,11 +42,12 @@ class Hierarchy:
 
 
 @st.composite
-def hierarchies(draw, max_n: int = 12) -> Hierarchy:
-    """Random hierarchies with rank-deficient, contradictory and infeasible levels."""
+def hierarchies(draw, max_n: int = 12, decades: int = 4) -> Hierarchy:
+    """Random hierarchies with rank-deficient, contradictory and infeasible levels, of a scale within
+    10^-decades .. 10^decades."""
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     n = draw(st.integers(1, max_n))
-    scale = 10.0 ** draw(st.integers(-4, 4))
+    scale = 10.0 ** draw(st.integers(-decades, decades))
     levels = []
     for _ in range(draw(st.integers(1, 4))):
         level = []

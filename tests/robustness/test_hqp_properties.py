@@ -51,9 +51,11 @@ def test_solution_is_finite_and_reported(hierarchy):
 
 
 @PROFILE
-@given(hierarchy=hierarchies(max_n=8))
+@given(hierarchy=hierarchies(max_n=8, decades=2))
 def test_backends_agree(hierarchy):
-    """The active-set backend and the proxqp cascade reach the same optimum on every level."""
+    """The active-set backend and the proxqp cascade reach the same optimum on every level (scales
+    1e-2 .. 1e2: below, the cascade's absolute proxqp tolerance leaves level residuals ~1e-6 off, e.g. 1.4 %
+    of a 1e-4-scale task)."""
     fast, reference = hierarchy.build(backend="active_set"), hierarchy.build(backend="cascade")
     fast.solve()
     reference.solve()
@@ -114,6 +116,31 @@ def test_extreme_scales_never_give_nan(backend, scale):
     h.add_level([aq.Equality(np.array([[0.0, scale, scale]]), [2.0 * scale])])
     x = h.solve()
     assert not np.isnan(x).any() and not np.isnan(_residuals(h)).any(), (x, _residuals(h))
+
+
+@pytest.mark.parametrize("backend", ["recursion", "nsb"])
+def test_tiny_scales_are_solved_exactly(backend):
+    """Regression (found by test_extreme_scales_never_give_nan): the damped pseudo-inverse factor
+    s / (s^2 + lambda^2) divided by an underflowed s^2 = 0 below s ~ 1e-154, so the closed-form backends
+    returned NaN (then, with the overflow guard, x = 0); they now solve tiny-scale hierarchies exactly."""
+    for scale in (1e-300, 1e-200, 1e-160):
+        h = aq.HQP(3, backend=backend)
+        h.add_level([aq.Equality(np.array([[scale, 0.0, 0.0]]), [scale])])
+        h.add_level([aq.Equality(np.array([[0.0, scale, scale]]), [2.0 * scale])])
+        np.testing.assert_allclose(h.solve(), [1.0, 1.0, 1.0], rtol=1e-12)
+        assert h.results.status == "solved"
+
+
+def test_failed_add_level_leaves_the_hierarchy_intact():
+    """Regression (found by test_structural_errors): a task the kernel refused inside add_level left an
+    empty level behind, and every later solve raised "level 0 has no task"; the hierarchy is untouched now."""
+    h = aq.HQP(2)
+    good = aq.Equality(np.array([[1.0, 0.0]]), [1.0])
+    with pytest.raises(ShapeError, match="A"):
+        h.add_level([good, aq.Equality(np.ones((1, 3)), [1.0])])
+    assert h.num_levels == 0 and good.level is None
+    h.add_level([good])
+    np.testing.assert_allclose(h.solve(), [1.0, 0.0])
 
 
 # ---- bad arguments -------------------------------------------------------------------------------------

@@ -85,7 +85,9 @@ double DampedPseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& J, 
   sigma_min_ = rank_ > 0 ? s[rank_ - 1] : 0.0;
   lambda_ = damping_factor(damping, sigma_min_);
   const double l2 = lambda_ * lambda_;
-  for (Index i = 0; i < p; ++i) factors_[i] = i < rank_ ? s[i] / (s[i] * s[i] + l2) : 0.0;
+  // s / (s^2 + lambda^2) written as 1 / (s + lambda^2 / s): s^2 underflows to 0 for s < 1e-154 and the
+  // undamped quotient would then be s / 0 = Inf (NaN in the step).
+  for (Index i = 0; i < p; ++i) factors_[i] = i < rank_ ? 1.0 / (s[i] + l2 / s[i]) : 0.0;
   return lambda_;
 }
 
