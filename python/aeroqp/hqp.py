@@ -61,7 +61,19 @@ def _matrix(value: Any, what: str) -> np.ndarray:
     return a
 
 
-def _vector(value: Any, what: str, size: int | None = None, fill: float | None = None) -> np.ndarray:
+def _task_matrix(value: Any, what: str) -> np.ndarray:
+    """A task's matrix: 2-D with at least one row (its own problems are reported before its vectors')."""
+    a = _matrix(value, what)
+    if a.shape[0] < 1:
+        raise EmptyLevelError(f"{what}: a task needs at least one row, got shape {a.shape}")
+    return a
+
+
+def _vector(
+    value: Any, what: str, size: int | None = None, fill: float | None = None, rows_of: str = ""
+) -> np.ndarray:
+    """``value`` as a 1-D float64 array of ``size`` entries (a scalar is broadcast; None gives ``fill``).
+    ``rows_of`` names the matrix whose rows set ``size`` (named in the message of a wrong length)."""
     if value is None and fill is not None and size is not None:
         return np.full(size, fill)
     a = _array(value, what, "a 1-D array")
@@ -70,7 +82,8 @@ def _vector(value: Any, what: str, size: int | None = None, fill: float | None =
     if a.ndim != 1:
         raise ShapeError(f"{what}: expected a 1-D array, got {a.ndim} dimension(s) of shape {a.shape}")
     if size is not None and a.shape[0] != size:
-        raise ShapeError(f"{what}: expected {size} entries, got {a.shape[0]}")
+        per_row = f" (one per row of {rows_of})" if rows_of else ""
+        raise ShapeError(f"{what}: expected {size} entries{per_row}, got {a.shape[0]}")
     return a
 
 
@@ -100,9 +113,9 @@ class Equality(_Task):
     """
 
     def __init__(self, A: Any, b: Any, weight: Any = None, name: str = "") -> None:
-        self.A = _matrix(A, "A")
-        self.b = _vector(b, "b", self.A.shape[0])
-        self.weight = None if weight is None else _vector(weight, "weight", self.A.shape[0])
+        self.A = _task_matrix(A, "A")
+        self.b = _vector(b, "b", self.A.shape[0], rows_of="A")
+        self.weight = None if weight is None else _vector(weight, "weight", self.A.shape[0], rows_of="A")
         self.name = name
         self._hqp, self._id = None, None
 
@@ -122,12 +135,12 @@ class Equality(_Task):
                 raise ShapeError(f"A: expected shape {self.A.shape}, got {A.shape}")
             self.A = A
         if b is not None:
-            b = _vector(b, "b", self.rows)
+            b = _vector(b, "b", self.rows, rows_of="A")
             if problem is not None:
                 problem.set_target(self._id, b)
             self.b = b
         if weight is not None:
-            weight = _vector(weight, "weight", self.rows)
+            weight = _vector(weight, "weight", self.rows, rows_of="A")
             if problem is not None:
                 problem.set_weight(self._id, weight)
             self.weight = weight
@@ -141,10 +154,10 @@ class Inequality(_Task):
     """
 
     def __init__(self, C: Any, lower: Any = None, upper: Any = None, name: str = "") -> None:
-        self.C = _matrix(C, "C")
+        self.C = _task_matrix(C, "C")
         m = self.C.shape[0]
-        self.lower = _vector(lower, "lower", m, fill=-np.inf)
-        self.upper = _vector(upper, "upper", m, fill=np.inf)
+        self.lower = _vector(lower, "lower", m, fill=-np.inf, rows_of="C")
+        self.upper = _vector(upper, "upper", m, fill=np.inf, rows_of="C")
         self.name = name
         self._hqp, self._id = None, None
 
@@ -164,8 +177,8 @@ class Inequality(_Task):
                 raise ShapeError(f"C: expected shape {self.C.shape}, got {C.shape}")
             self.C = C
         if lower is not None or upper is not None:
-            lo = self.lower if lower is None else _vector(lower, "lower", self.rows)
-            up = self.upper if upper is None else _vector(upper, "upper", self.rows)
+            lo = self.lower if lower is None else _vector(lower, "lower", self.rows, rows_of="C")
+            up = self.upper if upper is None else _vector(upper, "upper", self.rows, rows_of="C")
             if problem is not None:
                 problem.set_bounds(self._id, lo, up)
             self.lower, self.upper = lo, up

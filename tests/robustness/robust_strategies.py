@@ -22,7 +22,7 @@ import pytest
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
-from aeroqp.errors import AeroqpError, BoundsError, NonFiniteError, ShapeError
+from aeroqp.errors import AeroqpError, BoundsError, EmptyLevelError, NonFiniteError, ShapeError
 
 _QUIET = [HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much]
 settings.register_profile(
@@ -42,6 +42,7 @@ EXPECTED_ERROR: dict[str, type[AeroqpError]] = {
     "shape": ShapeError,
     "nonfinite": NonFiniteError,
     "bounds": BoundsError,
+    "empty": EmptyLevelError,
 }
 
 SPECIAL_FLOATS = (0.0, -0.0, 1.0, -1.0, 5e-324, 1e-300, -1e-12, 1e-12, 1e12, -1e150, 1e150, 1e300, -1e300)

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from robust_strategies import PROFILE, Arg, array_arg, assert_finite, check_call, classify
 
 import aeroqp as aq
-from aeroqp.errors import AeroqpError, EmptyLevelError, ShapeError
+from aeroqp.errors import AeroqpError, EmptyLevelError, NonFiniteError, ShapeError
 
 STATUSES = {"satisfied", "best_effort", "infeasible"}
 
@@ -148,12 +148,12 @@ def test_failed_add_level_leaves_the_hierarchy_intact():
 @given(data=st.data(), n=st.integers(1, 6), m=st.integers(1, 4))
 def test_equality_arguments(data, n, m):
     """aq.Equality + add_level + solve: invalid A, b or weight raise the typed error naming them."""
-    A = data.draw(array_arg((m, n)), label="A")
+    A = _task_matrix(data.draw(array_arg((m, n)), label="A"))
     b = _broadcastable(data.draw(array_arg((m,)), label="b"), m, allow_inf=False)
-    weight = data.draw(st.one_of(st.none(), array_arg((m,))), label="weight")
+    weight = data.draw(st.one_of(st.none(), array_arg((m,)).map(lambda w: _broadcastable(w, m))), label="weight")
     args = {"A": A, "b": b}
     w = None
-    if weight is not None:
+    if weight is not None and weight.value is not None:  # (None drawn by array_arg: no weights, valid)
         w = weight.value
         args["weight"] = weight
         if weight.problem is None and (weight.reference < 0).any():
@@ -172,13 +172,15 @@ def test_equality_arguments(data, n, m):
 def test_inequality_arguments(data, n, m):
     """aq.Inequality + add_level + solve: invalid C, lower or upper raise the typed error naming them
     (infinite bounds are valid; lower > upper, lower = +inf and upper = -inf are not)."""
-    C = data.draw(array_arg((m, n)), label="C")
+    C = _task_matrix(data.draw(array_arg((m, n)), label="C"))
     lower = _broadcastable(data.draw(array_arg((m,), allow_inf=True), label="lower"), m, missing=-np.inf)
     upper = _broadcastable(data.draw(array_arg((m,), allow_inf=True), label="upper"), m, missing=np.inf)
     if lower.problem is None and upper.problem is None:
         lo, up = lower.reference, upper.reference
-        if ((lo > up) | (lo == np.inf) | (up == -np.inf)).any():
+        if (lo > up).any() or (lo == np.inf).any():  # (the message of lower > upper names both)
             lower.problem = "bounds"
+        elif (up == -np.inf).any():
+            upper.problem = "bounds"
 
     def run():
         h = aq.HQP(n)
@@ -188,12 +190,37 @@ def test_inequality_arguments(data, n, m):
     _check_hqp_call(run, {"C": C, "lower": lower, "upper": upper})
 
 
+def _task_matrix(arg: Arg) -> Arg:
+    """A task matrix of zero rows is an empty task (EmptyLevelError), not a wrong shape."""
+    if arg.problem == "shape" and isinstance(arg.value, np.ndarray) and arg.value.ndim == 2 and not len(arg.value):
+        arg.problem = "empty"
+    return arg
+
+
+def test_argument_errors_name_the_culprit():
+    """Regressions (found by test_inequality_arguments): NaN in upper was reported as lower > upper on an
+    earlier row (BoundsError); a zero-row C with a 1-entry lower blamed lower alone ("expected 0 entries")."""
+    C = np.ones((2, 2))
+    with pytest.raises(NonFiniteError, match="upper"):
+        aq.HQP(2).add_level([aq.Inequality(C, [1.0, 0.0], [0.0, np.nan])])
+    with pytest.raises(EmptyLevelError, match="C"):
+        aq.Inequality(np.ones((0, 2)), [1.0])
+    with pytest.raises(ShapeError, match="lower.*rows? of C"):
+        aq.Inequality(np.ones((3, 2)), [1.0, 2.0])
+    with pytest.raises(ShapeError, match="b.*rows? of A"):
+        aq.Equality(np.ones((3, 2)), [1.0, 2.0])
+    h = aq.HQP(2)
+    h.add_level([aq.Inequality(C, [0.0, 0.0], [1.0, 1.0])])
+    with pytest.raises(NonFiniteError, match="lower"):
+        h.set_bounds([2.0, np.nan], [1.0, 1.0])
+
+
 def _broadcastable(arg: Arg, m: int, *, missing: float | None = None, allow_inf: bool = True) -> Arg:
     """The API's broadcasting rules: a real scalar stands for m equal entries; None for an unbounded side
     (``missing``: -inf or +inf) where the argument is a bound."""
     if arg.value is None and missing is not None:
         return Arg(None, None, np.full(m, missing))
-    value = np.asarray(arg.value) if isinstance(arg.value, np.ndarray | float) else None
+    value = np.asarray(arg.value) if isinstance(arg.value, np.ndarray | np.generic | float | int) else None
     if value is not None and value.ndim == 0 and value.dtype.kind in "iuf":
         return Arg(arg.value, *classify(np.full(m, float(value)), (m,), allow_inf=allow_inf))
     return arg

@@ -22,9 +22,12 @@ bool bounds_ok(const VectorIn& lower, const VectorIn& upper) {
 
 void require_bounds(const std::string& what, const VectorIn& lower,
                     const VectorIn& upper) {
+  // NaN anywhere is reported before any ordering problem (a NaN row is not "lower > upper").
   for (Index i = 0; i < lower.size(); ++i) {
     if (std::isnan(lower[i])) throw NonFiniteError(what + " lower holds NaN");
     if (std::isnan(upper[i])) throw NonFiniteError(what + " upper holds NaN");
+  }
+  for (Index i = 0; i < lower.size(); ++i) {
     if (lower[i] > upper[i]) {
       throw BoundsError(what + ": lower[" + std::to_string(i) + "] = " + std::to_string(lower[i]) +
                         " > upper[" + std::to_string(i) + "] = " + std::to_string(upper[i]));
