@@ -70,23 +70,42 @@ void bind_hqp(py::module_& m) {
       .def_readwrite("redundancy", &Settings::redundancy);
 
   py::class_<Results>(m, "HqpResults", "What a hierarchical solve returns.")
-      .def_property_readonly("x", [](const Results& r) { return Eigen::VectorXd(r.x); })
-      .def_property_readonly("level_residuals", [](const Results& r) { return Eigen::VectorXd(r.level_residual); })
+      .def_property_readonly(
+          "x", [](const Results& r) { return Eigen::VectorXd(r.x); }, "The solution x (n,).")
+      .def_property_readonly(
+          "level_residuals", [](const Results& r) { return Eigen::VectorXd(r.level_residual); },
+          "Per level (num_levels,): sqrt(sum w_i (a_i x - b_i)^2 + sum dist(c_j x, [l_j, u_j])^2).")
       .def_property_readonly("level_status",
                              [](const Results& r) {
                                py::list out;
                                for (LevelStatus st : r.level_status) out.append(to_string(st));
                                return out;
-                             })
-      .def_property_readonly("level_damping", [](const Results& r) { return Eigen::VectorXd(r.level_damping); })
-      .def_property_readonly("level_iterations", [](const Results& r) { return Eigen::VectorXi(r.level_iterations); })
-      .def_property_readonly("active", [](const Results& r) { return int8_array(r.active); })
-      .def_property_readonly("bound_active", [](const Results& r) { return int8_array(r.bound_active); })
-      .def_property_readonly("locked", [](const Results& r) { return std::vector<Index>(r.locked); })
-      .def_readonly("manipulability", &Results::manipulability)
-      .def_readonly("iterations", &Results::iterations)
-      .def_property_readonly("status", [](const Results& r) { return std::string(to_string(r.status)); })
-      .def_property_readonly("backend", [](const Results& r) { return std::string(to_string(r.backend)); });
+                             },
+                             "Per level: 'satisfied', 'best_effort' (equalities not met) or 'infeasible'.")
+      .def_property_readonly(
+          "level_damping", [](const Results& r) { return Eigen::VectorXd(r.level_damping); },
+          "Per level (num_levels,): the damping factor of its step.")
+      .def_property_readonly(
+          "level_iterations", [](const Results& r) { return Eigen::VectorXi(r.level_iterations); },
+          "Per level (num_levels,): active-set / proxqp iterations or recomputations.")
+      .def_property_readonly(
+          "active", [](const Results& r) { return int8_array(r.active); },
+          "Per inequality row (level and task order): -1 at its lower bound, +1 at its upper, 0 inside.")
+      .def_property_readonly(
+          "bound_active", [](const Results& r) { return int8_array(r.bound_active); },
+          "Per variable (n,): -1 at its lower bound, +1 at its upper bound, 0 inside.")
+      .def_property_readonly(
+          "locked", [](const Results& r) { return std::vector<Index>(r.locked); },
+          "Variables locked by seed 002 Algorithm 1 this cycle.")
+      .def_readonly("manipulability", &Results::manipulability,
+                    "Seed 002 eq 21 of the main task (with redundancy reduction on).")
+      .def_readonly("iterations", &Results::iterations, "Sum of level_iterations.")
+      .def_property_readonly(
+          "status", [](const Results& r) { return std::string(to_string(r.status)); },
+          "'solved', 'max_iterations' or 'numerical_failure'.")
+      .def_property_readonly(
+          "backend", [](const Results& r) { return std::string(to_string(r.backend)); },
+          "The backend that ran.");
 
   py::class_<Problem>(m, "HqpProblem", "A strict hierarchy of equality and inequality tasks over n variables.")
       .def(py::init<Index>(), py::arg("n"))

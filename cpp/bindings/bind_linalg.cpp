@@ -14,10 +14,10 @@ void bind_linalg(py::module_& m) {
       .value("variable", DampingMode::Variable);
   py::class_<DampingSettings>(m, "DampingSettings", "Damping of least-squares steps (seed 002 IV-E).")
       .def(py::init<>())
-      .def_readwrite("mode", &DampingSettings::mode)
-      .def_readwrite("lambda_", &DampingSettings::lambda)
-      .def_readwrite("lambda_max", &DampingSettings::lambda_max)
-      .def_readwrite("sigma_threshold", &DampingSettings::sigma_threshold);
+      .def_readwrite("mode", &DampingSettings::mode, "DampingMode: None, Constant lambda, or Variable (grows as sigma_min falls below sigma_threshold).")
+      .def_readwrite("lambda_", &DampingSettings::lambda, "Constant damping factor lambda (dimensionless, >= 0).")
+      .def_readwrite("lambda_max", &DampingSettings::lambda_max, "Variable mode: the damping at sigma_min = 0 (>= 0).")
+      .def_readwrite("sigma_threshold", &DampingSettings::sigma_threshold, "Variable mode: the singular value below which damping starts (> 0).");
   m.def("damping_factor", &damping_factor, py::arg("settings"), py::arg("sigma_min"));
   py::class_<DampedPseudoInverse>(m, "DampedPseudoInverse", "SVD-based damped / weighted pseudo-inverse.")
       .def(py::init<Eigen::Index, Eigen::Index>(), py::arg("rows"), py::arg("cols"))
@@ -51,10 +51,10 @@ void bind_linalg(py::module_& m) {
              d.null_space_projector(out);
              return out;
            }, "N = I - J^# J (cols x cols) with the undamped weighted pseudo-inverse: J N = 0, N N = N.")
-      .def_property_readonly("rank", &DampedPseudoInverse::rank)
-      .def_property_readonly("damping", &DampedPseudoInverse::damping)
-      .def_property_readonly("sigma_min", &DampedPseudoInverse::sigma_min)
-      .def_property_readonly("singular_values", &DampedPseudoInverse::singular_values);
+      .def_property_readonly("rank", &DampedPseudoInverse::rank, "Number of singular values above the threshold.")
+      .def_property_readonly("damping", &DampedPseudoInverse::damping, "Damping factor lambda of the last compute().")
+      .def_property_readonly("sigma_min", &DampedPseudoInverse::sigma_min, "Smallest singular value above the threshold (0 when the rank is 0).")
+      .def_property_readonly("singular_values", &DampedPseudoInverse::singular_values, "The min(rows, cols) singular values of J S, decreasing.");
   m.def(
       "manipulability",
       [](const Eigen::Ref<const Eigen::MatrixXd>& J) {

@@ -55,22 +55,22 @@ void bind_tasks(py::module_& m) {
       .def(
           "update", [](Task& t, const kinematics::Data& d) { t.update(d); }, py::arg("data"),
           "Recomputes everything from a KinematicsData updated by forward_kinematics.")
-      .def_property_readonly("name", &Task::name)
-      .def_property_readonly("kind", &Task::kind)
-      .def_property_readonly("rows", &Task::rows)
-      .def_property_readonly("value_size", &Task::value_size)
-      .def_property_readonly("n_dof", &Task::n_dof)
-      .def_property_readonly("value", view(&Task::value), ref)
-      .def_property_readonly("jacobian", view(&Task::jacobian), ref)
-      .def_property_readonly("error", view(&Task::error), ref)
-      .def_property_readonly("lower", view(&Task::lower), ref)
-      .def_property_readonly("upper", view(&Task::upper), ref)
-      .def_property_readonly("drift", view(&Task::drift), ref)
-      .def_property_readonly("feedforward", view(&Task::feedforward), ref)
-      .def_property_readonly("target_velocity", view(&Task::target_velocity), ref)
-      .def_property_readonly("velocity_lower", view(&Task::velocity_lower), ref)
-      .def_property_readonly("velocity_upper", view(&Task::velocity_upper), ref)
-      .def_property("gain", &Task::gain, &Task::set_gain)
+      .def_property_readonly("name", &Task::name, "Task name (used in hierarchy results and errors).")
+      .def_property_readonly("kind", &Task::kind, "TaskKind.Equality or TaskKind.Inequality.")
+      .def_property_readonly("rows", &Task::rows, "Number of task rows m (rows of the Jacobian).")
+      .def_property_readonly("value_size", &Task::value_size, "Length of the task value sigma (= rows except for quaternion parts).")
+      .def_property_readonly("n_dof", &Task::n_dof, "Columns of the Jacobian: the full model's zeta length.")
+      .def_property_readonly("value", view(&Task::value), ref, "Task value sigma (value_size,) at the last update (m, rad or task units).")
+      .def_property_readonly("jacobian", view(&Task::jacobian), ref, "Task Jacobian J (rows x n_dof) w.r.t. zeta_dot, full model, at the last update.")
+      .def_property_readonly("error", view(&Task::error), ref, "Equality: task-space error sigma_d - sigma (rows,), e.g. seed 000 eq 15.")
+      .def_property_readonly("lower", view(&Task::lower), ref, "Inequality: lower bounds on sigma (rows,; -inf where unbounded).")
+      .def_property_readonly("upper", view(&Task::upper), ref, "Inequality: upper bounds on sigma (rows,; +inf where unbounded).")
+      .def_property_readonly("drift", view(&Task::drift), ref, "Known task velocity not produced by this robot (rows,; moving target, other vehicle).")
+      .def_property_readonly("feedforward", view(&Task::feedforward), ref, "Desired task velocity sigma_d_dot (rows,).")
+      .def_property_readonly("target_velocity", view(&Task::target_velocity), ref, "Equality row target b = sigma_d_dot + gain error - drift (rows,; seed 002 eq 16).")
+      .def_property_readonly("velocity_lower", view(&Task::velocity_lower), ref, "Inequality: gain (lower - sigma) - drift (rows,), the lower bound on J zeta_dot.")
+      .def_property_readonly("velocity_upper", view(&Task::velocity_upper), ref, "Inequality: gain (upper - sigma) - drift (rows,), the upper bound on J zeta_dot.")
+      .def_property("gain", &Task::gain, &Task::set_gain, "Closed-loop gain (1/s), >= 0.")
       .def(
           "set_feedforward",
           [](Task& t, const py::handle& v) {
@@ -98,8 +98,8 @@ void bind_tasks(py::module_& m) {
       .def("set_target", &EndEffectorConfiguration::set_target, py::arg("T_world_desired"),
            py::arg("twist") = Eigen::Matrix<double, 6, 1>::Zero(),
            "Desired pose T_world_desired (4 x 4, m) and feed-forward twist [v (m/s); w (rad/s)] (6,), world.")
-      .def_property_readonly("target", &EndEffectorConfiguration::target)
-      .def_property_readonly("frame", &EndEffectorConfiguration::frame);
+      .def_property_readonly("target", &EndEffectorConfiguration::target, "Desired pose T_world_desired (4 x 4, m).")
+      .def_property_readonly("frame", &EndEffectorConfiguration::frame, "Index of the controlled frame in the model.");
 
   py::class_<SelectionTask, Task>(m, "SelectionTask", "sigma = zeta[indices]; error = reference - sigma.")
       .def(
@@ -109,8 +109,8 @@ void bind_tasks(py::module_& m) {
             t.set_reference(input_vector(v, keep, "reference"));
           },
           py::arg("reference"), "Desired zeta[indices] (rows,; m or rad).")
-      .def_property_readonly("reference", &SelectionTask::reference)
-      .def_property_readonly("indices", &SelectionTask::indices);
+      .def_property_readonly("reference", &SelectionTask::reference, "Desired zeta[indices] (rows,; m or rad).")
+      .def_property_readonly("indices", &SelectionTask::indices, "Indices into zeta of the selected coordinates (rows,).");
   py::class_<VehiclePosition, SelectionTask>(m, "VehiclePosition", "Vehicle position p_V (3 rows).")
       .def(py::init([](const py::object& model, double gain) { return new VehiclePosition(as_model(model), gain); }),
            py::arg("model"), py::arg("gain") = 1.0, py::keep_alive<1, 2>());
@@ -133,9 +133,9 @@ void bind_tasks(py::module_& m) {
              return new JointLimits(as_model(model), alpha, delta, gain);
            }),
            py::arg("model"), py::arg("alpha"), py::arg("delta"), py::arg("gain") = 1.0, py::keep_alive<1, 2>())
-      .def_property_readonly("alpha", &JointLimits::alpha)
-      .def_property_readonly("delta", &JointLimits::delta)
-      .def_property_readonly("activation", &JointLimits::activation)
+      .def_property_readonly("alpha", &JointLimits::alpha, "Activation margin (rad or m) of eq 17-18.")
+      .def_property_readonly("delta", &JointLimits::delta, "Deactivation margin (rad or m) of eq 17-18, > alpha.")
+      .def_property_readonly("activation", &JointLimits::activation, "Per row: +1 upper limit active, -1 lower limit active, 0 inactive (eq 18 state).")
       .def("reset_activation", &JointLimits::reset_activation, "Clears the eq 18 state (all rows inactive).");
   py::class_<MechanicalJointLimits, Task>(m, "MechanicalJointLimits",
                                           "Mechanical joint limit function (seed 000 Sec. VI-B3).")
@@ -144,8 +144,8 @@ void bind_tasks(py::module_& m) {
            }),
            py::arg("model"), py::arg("margin") = MechanicalJointLimits::kPaperMargin, py::arg("gain") = 1.0,
            py::keep_alive<1, 2>())
-      .def_property_readonly("soft_lower", &MechanicalJointLimits::soft_lower)
-      .def_property_readonly("soft_upper", &MechanicalJointLimits::soft_upper);
+      .def_property_readonly("soft_lower", &MechanicalJointLimits::soft_lower, "Software lower limits (n_arm,; rad or m): mechanical limits + margin.")
+      .def_property_readonly("soft_upper", &MechanicalJointLimits::soft_upper, "Software upper limits (n_arm,; rad or m): mechanical limits - margin.");
 
   py::class_<InterVehicleDistance, Task>(m, "InterVehicleDistance",
                                          "Squared inter-vehicle distance (seed 000 Sec. VI-B2).")
@@ -158,8 +158,8 @@ void bind_tasks(py::module_& m) {
       .def("set_other", &InterVehicleDistance::set_other, py::arg("p_world_other"),
            py::arg("v_world_other") = Eigen::Vector3d::Zero(),
            "Position (3,; m) and velocity (3,; m/s) of the other vehicle, world frame.")
-      .def_property_readonly("jacobian_other", &InterVehicleDistance::jacobian_other, ref)
-      .def_property_readonly("safety_distance", &InterVehicleDistance::safety_distance);
+      .def_property_readonly("jacobian_other", &InterVehicleDistance::jacobian_other, ref, "J_j (1 x n_dof_other) of the other vehicle: -J_i over its position.")
+      .def_property_readonly("safety_distance", &InterVehicleDistance::safety_distance, "d_safe (m).");
   py::class_<FieldOfView, Task>(m, "FieldOfView", "Relative field of view (seed 000 eq 16-17).")
       .def(py::init([](const py::object& model, const py::object& frame, double gain) {
              const Model& mo = as_model(model);
@@ -170,7 +170,7 @@ void bind_tasks(py::module_& m) {
            py::arg("v_world_target") = Eigen::Vector3d::Zero(),
            "Position (3,; m) and velocity (3,; m/s) of the observed point, world frame.")
       .def_property_readonly("index", &FieldOfView::index, "I_FoV of seed 000 eq 20 at the last update.")
-      .def_property_readonly("frame", &FieldOfView::frame);
+      .def_property_readonly("frame", &FieldOfView::frame, "Index of the sensor frame in the model.");
   py::class_<ObstacleSphere, Task>(m, "ObstacleSphere", "Distance to an obstacle sphere (inequality).")
       .def(py::init([](const py::object& model, const py::object& frame, double radius, double clearance,
                        double gain) {
@@ -182,7 +182,7 @@ void bind_tasks(py::module_& m) {
       .def("set_obstacle", &ObstacleSphere::set_obstacle, py::arg("center"),
            py::arg("velocity") = Eigen::Vector3d::Zero(), py::arg("radius"),
            "Obstacle sphere centre (3,; m), its velocity (3,; m/s), world frame, and radius (m).")
-      .def_property_readonly("frame", &ObstacleSphere::frame);
+      .def_property_readonly("frame", &ObstacleSphere::frame, "Index of the frame kept away from the sphere.");
   py::class_<Manipulability, Task>(m, "Manipulability", "Measure of manipulability (seed 002 eq 21), gradient.")
       .def(py::init([](const py::object& model, const py::object& frame, double minimum, bool position_only,
                        double gain) {
@@ -191,7 +191,7 @@ void bind_tasks(py::module_& m) {
            }),
            py::arg("model"), py::arg("frame") = "ee", py::arg("minimum") = 0.0, py::arg("position_only") = false,
            py::arg("gain") = 1.0, py::keep_alive<1, 2>())
-      .def_property_readonly("frame", &Manipulability::frame);
+      .def_property_readonly("frame", &Manipulability::frame, "Index of the frame whose Jacobian the measure uses.");
 
 }
 

@@ -40,8 +40,9 @@ def _documented(doc: str | None, name: str) -> bool:
     if not doc or not doc.strip():
         return False
     text = doc.strip()
-    # pybind11 puts the signature first ("name(self: ..., x: ...) -> T"); a documented binding adds a text.
-    signature = re.match(rf"^{re.escape(name)}\(.*?\)( -> [^\n]*)?(\n|$)", text)
+    # pybind11 puts the signature first ("name(self: ..., x: ...) -> T", a property getter's without the
+    # name); a documented binding adds a text after it.
+    signature = re.match(rf"^({re.escape(name)})?\(.*?\)( -> [^\n]*)?(\n|$)", text)
     if signature is not None:
         return bool(text[signature.end() :].strip())
     return True
@@ -110,3 +111,4 @@ def test_the_walk_sees_the_api():
     assert {"aeroqp.hqp", "aeroqp.control_step", "aeroqp.robot", "aeroqp.cli", "aeroqp.benchmarks.run"} <= modules
     assert _documented("solve(self: x) -> None\n\nSolves.", "solve")
     assert not _documented("solve(self: x) -> None\n", "solve")
+    assert not _documented("(self: aeroqp._core.Task) -> float\n", "gain")
