@@ -174,6 +174,9 @@ def _run_bench(args: argparse.Namespace) -> int:
     print(run.summary_table(result["results"]))
     for skip in result["skipped"]:
         print(f"skipped {skip['solver']}: {skip['reason']}")
+    if result["skipped"]:
+        print("peers install with pip install 'aeroqp[peers]' (in a venv of its own: placo needs pin 3.8, "
+              "see bench/peers/README.md or make bench-peers)")
     if load is not None:
         print(f"load average (1, 5, 15 min) after the run: {', '.join(f'{x:.2f}' for x in load)}")
     _write_json(args.json, result)

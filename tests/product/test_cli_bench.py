@@ -52,6 +52,7 @@ def test_bench_peers_runs_or_skips_every_solver(tmp_path, capsys):
     assert all(skipped.values())
     text = capsys.readouterr().out
     assert all(f"skipped {name}:" in text for name in skipped)
+    assert ("pip install 'aeroqp[peers]'" in text) == bool(skipped)
 
 
 def test_bench_help_lists_the_options():
