@@ -24,6 +24,21 @@ namespace {
 constexpr double kDirTol = 1e-13;    // |c . d| below kDirTol |c| |d| is no motion along c
 constexpr double kNoMotion = 1e-14;  // |d| below kNoMotion (1 + |y|) is no motion at all
 
+void find_unit_rows(const Eigen::MatrixXd& M, std::vector<Index>& unit) {
+  for (Index i = 0; i < M.rows(); ++i) {
+    Index j = -2;
+    for (Index c = 0; c < M.cols(); ++c) {
+      if (M(i, c) == 0.0) continue;
+      if (j != -2) {
+        j = -1;
+        break;
+      }
+      j = c;
+    }
+    unit[static_cast<std::size_t>(i)] = j;
+  }
+}
+
 class ActiveSetLevels {
  public:
   ActiveSetLevels(const Settings& s, Workspace& w) : s_(s), w_(w), a_(w.as), n_(w.n) {}
@@ -40,6 +55,9 @@ class ActiveSetLevels {
   bool usable(Index id, int side) const;
 
   void begin_level(int k);
+  void rows_times_z(const Eigen::MatrixXd& M, const std::vector<Index>& unit, Index begin, Index rows,
+                    Eigen::MatrixXd& out) const;
+  void update_null_space(const WorkingSetQr& qr);
   int solve_level(int k, SolveStatus& status);
   void finish_level(int k);
   bool tight(Index pos) const;
@@ -159,8 +177,11 @@ void ActiveSetLevels::sync_ws() {
       continue;
     }
     if (i >= a_.gt_count) {
+      const Index j = id < n_ ? id : a_.C_unit[static_cast<std::size_t>(id - n_)];
       if (id < n_) {
         a_.GT.col(i).head(r) = Z.row(id).transpose();
+      } else if (j >= 0) {
+        a_.GT.col(i).head(r) = w_.C(id - n_, j) * Z.row(j).transpose();
       } else {
         a_.GT.col(i).head(r).noalias() = Z.transpose() * w_.C.row(id - n_).transpose();
       }
@@ -203,6 +224,52 @@ void ActiveSetLevels::apply_step(double t) {
   if (rows > 0) a_.Cy.head(rows).noalias() += t * a_.Cd.head(rows);
 }
 
+void ActiveSetLevels::rows_times_z(const Eigen::MatrixXd& M, const std::vector<Index>& unit, Index begin,
+                                   Index rows, Eigen::MatrixXd& out) const {
+  // out (rows x r) = M.middleRows(begin, rows) Z, row by row: a selection row is one scaled row of Z.
+  const Index r = a_.r;
+  const auto Z = a_.Z.leftCols(r);
+  bool dense = true;
+  for (Index i = 0; i < rows && dense; ++i) dense = unit[static_cast<std::size_t>(begin + i)] == -1;
+  if (dense) {  // coefficient-based product: no packing, the blocks are small
+    out.topLeftCorner(rows, r).noalias() = M.middleRows(begin, rows).lazyProduct(Z);
+    return;
+  }
+  for (Index i = 0; i < rows; ++i) {
+    const Index row = begin + i;
+    const Index j = unit[static_cast<std::size_t>(row)];
+    if (j >= 0) {
+      out.row(i).head(r) = M(row, j) * Z.row(j);
+    } else if (j == -2) {
+      out.row(i).head(r).setZero();
+    } else {
+      out.row(i).head(r).noalias() = M.row(row).lazyProduct(Z);
+    }
+  }
+}
+
+void ActiveSetLevels::update_null_space(const WorkingSetQr& qr) {
+  // Z <- Z B with B the last r - k columns of Q (k reflectors): an orthonormal basis of the complement of
+  // the frozen rows in Z coordinates. Few reflectors: rotate the rows of Z (Q^T applied to Z^T), no B.
+  const Index r = a_.r, k = qr.size(), r_new = r - k;
+  if (r_new == 0) {
+    a_.r = 0;
+    return;
+  }
+  if (2 * k <= r_new) {
+    auto ZT = a_.GT.topLeftCorner(r, n_);
+    ZT = a_.Z.leftCols(r).transpose();
+    qr.apply_qt_columns(ZT, 0, k);
+    a_.Z.leftCols(r_new) = ZT.middleRows(k, r_new).transpose();
+  } else {
+    auto B = a_.GT.topLeftCorner(r, r_new);
+    qr.complement_basis(B);
+    a_.Znew.leftCols(r_new).noalias() = a_.Z.leftCols(r) * B;
+    a_.Z.swap(a_.Znew);
+  }
+  a_.r = r_new;
+}
+
 void ActiveSetLevels::begin_level(int k) {
   const EffectiveLevel& e = w_.levels[static_cast<std::size_t>(k)];
   eb_ = e.eq_begin;
@@ -217,8 +284,8 @@ void ActiveSetLevels::begin_level(int k) {
   obj_dirty_ = mt_dirty_ = true;
   // Values of this level's rows (apply_step only keeps the rows of the levels solved so far current).
   if (mi_ > 0) a_.Cy.segment(ib_, mi_).noalias() = w_.C.middleRows(ib_, mi_) * w_.y;
-  if (r > 0 && me_ > 0) a_.EZ.topLeftCorner(me_, r).noalias() = w_.E.middleRows(eb_, me_) * a_.Z.leftCols(r);
-  if (r > 0 && mi_ > 0) a_.CZ.topLeftCorner(mi_, r).noalias() = w_.C.middleRows(ib_, mi_) * a_.Z.leftCols(r);
+  if (r > 0 && me_ > 0) rows_times_z(w_.E, a_.E_unit, eb_, me_, a_.EZ);
+  if (r > 0 && mi_ > 0) rows_times_z(w_.C, a_.C_unit, ib_, mi_, a_.CZ);
   lambda_ = 0.0;
   if (e.source < 0 || s_.damping.mode == linalg::DampingMode::None) return;
   if (s_.damping.mode == linalg::DampingMode::Constant) {
@@ -231,7 +298,7 @@ void ActiveSetLevels::begin_level(int k) {
   if (r > 0 && me_ > 0) {
     a_.qr_f.matrix(r, me_) = a_.EZ.topLeftCorner(me_, r).transpose();
     const double scale = w_.E_norm.segment(eb_, me_).maxCoeff();
-    const Index rho = a_.qr_f.factorize(true, std::max(s_.rank_tol * scale, s_.truncation));
+    const Index rho = a_.qr_f.factorize_pivoted(std::max(s_.rank_tol * scale, s_.truncation));
     if (rho > 0) sigma_min = std::abs(a_.qr_f.r(rho - 1, rho - 1));
   }
   lambda_ = linalg::damping_factor(s_.damping, sigma_min);
@@ -298,18 +365,35 @@ void ActiveSetLevels::eqp() {
   const Index rp = r - nw;
   // (O Z)^T with Q_W^T applied: its first nw rows act on z, the other rp rows on the free part u.
   auto MT = a_.MT.topLeftCorner(r, mo_);
-  if (mt_dirty_) {
-    MT = a_.OZ.topLeftCorner(mo_, r).transpose();
-    a_.mt_applied = 0;
-    mt_dirty_ = false;
-  }
-  if (a_.mt_applied < nw) {
-    a_.qr_w.apply_qt_columns(MT, a_.mt_applied, nw);
-    a_.mt_applied = nw;
-  }
   auto g = a_.g.head(mo_);
   g = a_.res.head(mo_);
-  if (nw > 0) g.noalias() -= MT.topRows(nw).transpose() * z;
+  const Index to_apply = mt_dirty_ ? nw : nw - a_.mt_applied;
+  if (rp > 0 && mo_ > 0 && 2 * rp * nw + rp * mo_ < 2 * to_apply * mo_) {
+    // Many objective rows, few free directions (a large objective near a vertex): form the null space N_W
+    // of the working set instead of reflecting every objective row; only the free rows of MT are needed.
+    auto NW = a_.NW.topLeftCorner(r, rp);
+    NW.setZero();
+    NW.bottomRows(rp).setIdentity();
+    a_.qr_w.apply_q_columns(NW, 0, nw);
+    MT.bottomRows(rp).noalias() = NW.transpose() * a_.OZ.topLeftCorner(mo_, r).transpose();
+    auto yz = a_.dy.head(r);
+    yz.head(nw) = z;
+    yz.tail(rp).setZero();
+    a_.qr_w.apply_q(yz);
+    g.noalias() -= a_.OZ.topLeftCorner(mo_, r) * yz;
+    mt_dirty_ = true;
+  } else {
+    if (mt_dirty_) {
+      MT = a_.OZ.topLeftCorner(mo_, r).transpose();
+      a_.mt_applied = 0;
+      mt_dirty_ = false;
+    }
+    if (a_.mt_applied < nw) {
+      a_.qr_w.apply_qt_columns(MT, a_.mt_applied, nw);
+      a_.mt_applied = nw;
+    }
+    if (nw > 0) g.noalias() -= MT.topRows(nw).transpose() * z;
+  }
   auto u = a_.u.head(rp);
   objective_qr_reusable_ = false;
   if (lambda_ > 0.0 && rp > 0) {
@@ -332,12 +416,12 @@ void ActiveSetLevels::eqp() {
     // Minimum-norm least squares through the rank-revealing QR of M^T: M^T P = Q_M [R11 R12].
     a_.qr_m.matrix(rp, mo_) = MT.bottomRows(rp);
     const double scale = a_.obj_norm.head(mo_).maxCoeff();
-    const Index rho = a_.qr_m.factorize(true, std::max(s_.rank_tol * scale, s_.truncation));
+    const Index rho = a_.qr_m.factorize_pivoted(std::max(s_.rank_tol * scale, s_.truncation));
     auto h = a_.tmp.head(mo_);
     for (Index j = 0; j < mo_; ++j) h[j] = g[a_.qr_m.perm(j)];
     if (rho == mo_) {
       u.head(rho) = h;
-      a_.qr_m.r_block_transpose(rho).solveInPlace(u.head(rho));
+      a_.qr_m.solve_rt(u.head(rho), rho);
     } else if (rho > 0) {
       // Dependent objective rows: least squares on L = [R11 R12]^T (mo x rho, full column rank).
       auto L = a_.qr_l.matrix(mo_, rho);
@@ -599,7 +683,7 @@ void ActiveSetLevels::finish_level(int k) {
   }
   if (r == 0 || mf == 0) return;
   // Null-space update Z <- Z B, B an orthonormal basis of the complement of the frozen rows (in Z coords).
-  const linalg::HouseholderQr* qr = &a_.qr_m;
+  const WorkingSetQr* qr = &a_.qr_m;
   if (!(objective_qr_reusable_ && objective_is_frozen && mo_ == mf)) {
     auto F = a_.qr_f.matrix(r, mf);
     if (me_ > 0) F.leftCols(me_) = a_.EZ.topLeftCorner(me_, r).transpose();
@@ -607,16 +691,10 @@ void ActiveSetLevels::finish_level(int k) {
     for (Index i = 0; i < mi_; ++i) {
       if (!a_.hard[static_cast<std::size_t>(ib_ + i)]) scale = std::max(scale, w_.C_norm[ib_ + i]);
     }
-    a_.qr_f.factorize(true, std::max(s_.rank_tol * scale, s_.truncation));
+    a_.qr_f.factorize_pivoted(std::max(s_.rank_tol * scale, s_.truncation));
     qr = &a_.qr_f;
   }
-  const Index r_new = r - qr->reflectors();
-  if (r_new == r) return;
-  auto B = a_.GT.topLeftCorner(r, r_new);
-  qr->complement_basis(B);
-  a_.Znew.leftCols(r_new).noalias() = a_.Z.leftCols(r) * B;
-  a_.Z.swap(a_.Znew);
-  a_.r = r_new;
+  if (qr->size() > 0) update_null_space(*qr);
 }
 
 SolveStatus ActiveSetLevels::run(Results& res) {
@@ -637,6 +715,8 @@ SolveStatus ActiveSetLevels::run(Results& res) {
     }
   }
   if (w_.C.rows() > 0) a_.Cy.noalias() = w_.C * w_.y;
+  find_unit_rows(w_.E, a_.E_unit);
+  find_unit_rows(w_.C, a_.C_unit);
   SolveStatus status = SolveStatus::Solved;
   res.iterations = 0;
   for (std::size_t k = 0; k < w_.levels.size(); ++k) {
@@ -682,6 +762,9 @@ void setup_active_set(Workspace& w) {
   a.obj_rows.assign(static_cast<std::size_t>(obj_max), 0);
   a.GT.setZero(n, n);
   a.qr_w.reserve(n);
+  a.NW.setZero(n, n);
+  a.E_unit.assign(static_cast<std::size_t>(w.E.rows()), -1);
+  a.C_unit.assign(static_cast<std::size_t>(mc), -1);
   a.gt_norm.setZero(n);
   a.gt_count = 0;
   a.mt_applied = 0;

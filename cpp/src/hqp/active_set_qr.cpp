@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -8,10 +9,14 @@ namespace aeroqp::hqp {
 
 using Eigen::Index;
 
-void WorkingSetQr::reserve(Index max_rows) {
-  qr_.setZero(std::max<Index>(max_rows, 1), std::max<Index>(max_rows, 1));
-  tau_.setZero(std::max<Index>(max_rows, 1));
-  rows_ = k_ = 0;
+void WorkingSetQr::reserve(Index max_rows, Index max_cols) {
+  const Index rows = std::max<Index>(max_rows, 1), cols = std::max<Index>({max_rows, max_cols, 1});
+  qr_.setZero(rows, cols);
+  tau_.setZero(cols);
+  norms_.setZero(cols);
+  norms_ref_.setZero(cols);
+  perm_.assign(static_cast<std::size_t>(cols), 0);
+  rows_ = cols_ = k_ = 0;
 }
 
 void WorkingSetQr::reset(Index rows) {
@@ -27,40 +32,98 @@ void WorkingSetQr::reflect(Index j, double* x) const {
   // x <- (I - tau v v^T) x with v = [1; essential part stored below R(j, j)], acting on entries j..rows-1.
   const double tau = tau_[j];
   if (tau == 0.0) return;
-  const double* v = qr_.col(j).data();
-  double s = x[j];
-  for (Index i = j + 1; i < rows_; ++i) s += v[i] * x[i];
-  s *= tau;
+  const Index m = rows_ - j - 1;
+  const Eigen::Map<const Eigen::VectorXd> v(qr_.col(j).data() + j + 1, m);
+  Eigen::Map<Eigen::VectorXd> tail(x + j + 1, m);
+  const double s = tau * (x[j] + v.dot(tail));
   x[j] -= s;
-  for (Index i = j + 1; i < rows_; ++i) x[i] -= s * v[i];
+  tail -= s * v;
 }
 
-bool WorkingSetQr::append(const Eigen::Ref<const Eigen::VectorXd>& c, double tol) {
-  if (k_ >= rows_) return false;
-  double* x = qr_.col(k_).data();
-  for (Index i = 0; i < rows_; ++i) x[i] = c[i];
-  for (Index j = 0; j < k_; ++j) reflect(j, x);
-  // Householder reflector of x[k..rows-1] onto e_k.
-  const Index k = k_;
-  double tail = 0.0;
-  for (Index i = k + 1; i < rows_; ++i) tail += x[i] * x[i];
+double WorkingSetQr::make_reflector(Index k) {
+  double* x = qr_.col(k).data();
+  const double tail = qr_.col(k).segment(k + 1, rows_ - k - 1).squaredNorm();
   const double x0 = x[k];
   if (tail <= std::numeric_limits<double>::min()) {
-    if (std::abs(x0) <= tol) return false;
     tau_[k] = 0.0;
     for (Index i = k + 1; i < rows_; ++i) x[i] = 0.0;
-    ++k_;
-    return true;
+    return x0;
   }
   double beta = std::sqrt(x0 * x0 + tail);
-  if (beta <= tol) return false;
   if (x0 >= 0.0) beta = -beta;
   const double inv = 1.0 / (x0 - beta);
   for (Index i = k + 1; i < rows_; ++i) x[i] *= inv;
   tau_[k] = (beta - x0) / beta;
   x[k] = beta;
+  return beta;
+}
+
+bool WorkingSetQr::append(const Eigen::Ref<const Eigen::VectorXd>& c, double tol) {
+  if (k_ >= rows_) return false;
+  double* x = qr_.col(k_).data();
+  qr_.col(k_).head(rows_) = c.head(rows_);
+  for (Index j = 0; j < k_; ++j) reflect(j, x);
+  if (qr_.col(k_).segment(k_, rows_ - k_).norm() <= tol) return false;
+  make_reflector(k_);
   ++k_;
   return true;
+}
+
+Eigen::Block<Eigen::MatrixXd> WorkingSetQr::matrix(Index rows, Index cols) {
+  if (rows > qr_.rows() || cols > qr_.cols() || rows < 0 || cols < 0) {
+    throw ShapeError("WorkingSetQr::matrix: " + std::to_string(rows) + " x " + std::to_string(cols) +
+                     " exceeds the reserved capacity " + std::to_string(qr_.rows()) + " x " +
+                     std::to_string(qr_.cols()));
+  }
+  rows_ = rows;
+  cols_ = cols;
+  k_ = 0;
+  return qr_.topLeftCorner(rows, cols);
+}
+
+Index WorkingSetQr::factorize_pivoted(double tol) {
+  const Index m = rows_, n = cols_, kmax = std::min(m, n);
+  for (Index j = 0; j < n; ++j) {
+    perm_[static_cast<std::size_t>(j)] = j;
+    norms_[j] = norms_ref_[j] = qr_.col(j).head(m).norm();
+  }
+  // A downdated norm below this fraction of its reference is recomputed (the xGEQP3 safeguard).
+  const double recompute = std::sqrt(std::numeric_limits<double>::epsilon());
+  Index k = 0;
+  for (; k < kmax; ++k) {
+    Index best = k;
+    for (Index j = k + 1; j < n; ++j) {
+      if (norms_[j] > norms_[best]) best = j;
+    }
+    if (norms_[best] <= tol) break;
+    if (best != k) {
+      qr_.col(k).head(m).swap(qr_.col(best).head(m));
+      std::swap(norms_[k], norms_[best]);
+      std::swap(norms_ref_[k], norms_ref_[best]);
+      std::swap(perm_[static_cast<std::size_t>(k)], perm_[static_cast<std::size_t>(best)]);
+    }
+    make_reflector(k);
+    for (Index j = k + 1; j < n; ++j) {
+      reflect(k, qr_.col(j).data());
+      if (norms_[j] == 0.0) continue;
+      const double ratio = std::abs(qr_(k, j)) / norms_[j];
+      const double t = std::max(0.0, 1.0 - ratio * ratio);
+      const double scaled = norms_[j] / norms_ref_[j];
+      if (t * scaled * scaled <= recompute) {
+        norms_[j] = norms_ref_[j] = qr_.col(j).segment(k + 1, m - k - 1).norm();
+      } else {
+        norms_[j] *= std::sqrt(t);
+      }
+    }
+  }
+  k_ = k;
+  return k;
+}
+
+void WorkingSetQr::complement_basis(Eigen::Ref<Eigen::MatrixXd> out) const {
+  out.setZero();
+  for (Index j = 0; j < rows_ - k_; ++j) out(k_ + j, j) = 1.0;
+  apply_q_columns(out, 0, k_);
 }
 
 void WorkingSetQr::apply_qt(Eigen::Ref<Eigen::VectorXd> v, Index from, Index to) const {
@@ -83,9 +146,9 @@ void WorkingSetQr::apply_q_columns(Eigen::Ref<Eigen::MatrixXd> m, Index from, In
   }
 }
 
-void WorkingSetQr::solve_rt(Eigen::Ref<Eigen::VectorXd> z) const {
+void WorkingSetQr::solve_rt(Eigen::Ref<Eigen::VectorXd> z, Index k) const {
   // R^T is lower triangular: forward substitution, R(i, j) = qr_(i, j) for i <= j.
-  for (Index j = 0; j < k_; ++j) {
+  for (Index j = 0; j < k; ++j) {
     double s = z[j];
     for (Index i = 0; i < j; ++i) s -= qr_(i, j) * z[i];
     z[j] = s / qr_(j, j);

@@ -49,7 +49,12 @@ struct ActiveSetWork {
   Eigen::VectorXd gt_norm;      ///< their norms
   Index gt_count = 0;
   WorkingSetQr qr_w;            ///< QR of the first qr_w.size() columns of GT, updated column by column
-  linalg::HouseholderQr qr_m, qr_l, qr_f;
+  Eigen::MatrixXd NW;           ///< null space of the working set in Z coordinates (r x (r - w)), when formed
+  /// Per row of E and of C: the column of its only nonzero entry (selection rows of joint-limit and posture
+  /// tasks: their product with Z is one row of Z), -1 for a row with several, -2 for a zero row.
+  std::vector<Index> E_unit, C_unit;
+  WorkingSetQr qr_m, qr_f;      ///< pivoted QR of the reduced objective / of the rows a level freezes
+  linalg::HouseholderQr qr_l;   ///< damped or rank-deficient least squares
   std::vector<Index> ws;            ///< working set: hard constraint ids (< n: bound, >= n: row id - n of C)
   std::vector<std::int8_t> ws_side; ///< -1 at lower, +1 at upper
   std::vector<Index> ws_init;       ///< working set inherited from the level above (active at its end)
