@@ -7,13 +7,11 @@ usage: python bench/carma.py [--json out.json]
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from _common import cli, time_us
 
 from aeroqp import scenarios
 from aeroqp.control.filters import SecondOrderLowPass
@@ -21,17 +19,6 @@ from aeroqp.control.pid import PID
 from aeroqp.dynamics.planar_rnea import PlanarArm
 from aeroqp.plants.carma import CarmaPlant
 from aeroqp.scenarios import carma_track
-
-
-def _time_us(fn: Callable[[], object], calls: int, warmup: int) -> dict[str, float]:
-    for _ in range(warmup):
-        fn()
-    samples = np.empty(calls)
-    for i in range(calls):
-        t0 = time.perf_counter_ns()
-        fn()
-        samples[i] = (time.perf_counter_ns() - t0) / 1e3
-    return {"median_us": float(np.median(samples)), "p99_us": float(np.percentile(samples, 99)), "calls": calls}
 
 
 def run(build_dir: str | Path = "build/dev") -> dict:
@@ -48,11 +35,11 @@ def run(build_dir: str | Path = "build/dev") -> dict:
     x1000 = rng.normal(size=(3, 1000, 4))
     result = {
         "unit": "microseconds per call",
-        "plant_step_per_control_period": _time_us(lambda: plant.step(u), 300, 30),
-        "pid_update": _time_us(lambda: pid.update(u), 3000, 300),
-        "filter_update": _time_us(lambda: filt.update(u), 3000, 300),
-        "planar_rnea_single": _time_us(lambda: arm.base_wrench(*x1), 3000, 300),
-        "planar_rnea_batch_1000": _time_us(lambda: arm.base_wrench(*x1000), 200, 20),
+        "plant_step_per_control_period": time_us(lambda: plant.step(u), 300, 30),
+        "pid_update": time_us(lambda: pid.update(u), 3000, 300),
+        "filter_update": time_us(lambda: filt.update(u), 3000, 300),
+        "planar_rnea_single": time_us(lambda: arm.base_wrench(*x1), 3000, 300),
+        "planar_rnea_batch_1000": time_us(lambda: arm.base_wrench(*x1000), 200, 20),
     }
     duration = 4.0
     t0 = time.perf_counter()
@@ -62,15 +49,7 @@ def run(build_dir: str | Path = "build/dev") -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", default=None, help="output file (default: print)")
-    args = parser.parse_args(argv)
-    text = json.dumps(run(), indent=2)
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(text + "\n")
-    print(text)
-    return 0
+    return cli(run, __doc__, argv)
 
 
 if __name__ == "__main__":

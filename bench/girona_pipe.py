@@ -8,12 +8,11 @@ usage: python bench/girona_pipe.py (prints the JSON; bench/run_all.py collects i
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
 import numpy as np
-from carma import _time_us
+from _common import cli, time_us
 
 from aeroqp import models, scenarios
 from aeroqp.force import AdmittanceModel, feedforward_wrench
@@ -35,11 +34,11 @@ def run(build_dir: str | Path = "build/dev") -> dict:
     h_sensor = np.zeros(6)
     result = {
         "unit": "microseconds per call",
-        "admittance_step": _time_us(lambda: adm.step(h, h_d, gp.CONTROL_PERIOD_S), 3000, 300),
-        "feedforward_wrench": _time_us(lambda: feedforward_wrench(R, [0, 0, 8.0], [0.9, 0, 0.4], 0.9), 3000, 300),
-        "path_pose": _time_us(lambda: geo.path.pose(0.1), 3000, 300),
-        "plant_control_period": _time_us(lambda: plant.step(nu_ref, qdot, duration=gp.CONTROL_PERIOD_S), 200, 20),
-        "controller_step": _time_us(lambda: ctrl.step(geo.zeta0, np.zeros(2), h_sensor, True), 500, 50),
+        "admittance_step": time_us(lambda: adm.step(h, h_d, gp.CONTROL_PERIOD_S), 3000, 300),
+        "feedforward_wrench": time_us(lambda: feedforward_wrench(R, [0, 0, 8.0], [0.9, 0, 0.4], 0.9), 3000, 300),
+        "path_pose": time_us(lambda: geo.path.pose(0.1), 3000, 300),
+        "plant_control_period": time_us(lambda: plant.step(nu_ref, qdot, duration=gp.CONTROL_PERIOD_S), 200, 20),
+        "controller_step": time_us(lambda: ctrl.step(geo.zeta0, np.zeros(2), h_sensor, True), 500, 50),
     }
     t0 = time.perf_counter()
     res = scenarios.run("girona-pipe", quick=True)
@@ -48,4 +47,4 @@ def run(build_dir: str | Path = "build/dev") -> dict:
 
 
 if __name__ == "__main__":
-    print(json.dumps(run(), indent=2))
+    raise SystemExit(cli(run, __doc__))

@@ -13,22 +13,17 @@ usage: python bench/grasp_planning.py [--json out.json] [--repeats N]
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import time
 from pathlib import Path
 
 import numpy as np
+from _common import cli, stats
 
 from aeroqp.models import grasp_arm
 from aeroqp.planning.grasp_planner import N_VAR, GraspPlanningProblem, NSGA2Settings, initial_population, plan
 from aeroqp.planning.nsga2 import nsga2
 from aeroqp.scenarios.grasp import PARAMS, box_points
-
-
-def _stats(samples: list[float]) -> dict[str, float]:
-    a = np.asarray(samples)
-    return {"median": float(np.median(a)), "p99": float(np.percentile(a, 99)), "min": float(a.min()), "runs": len(a)}
 
 
 def _trivial(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -129,12 +124,12 @@ def run(build_dir: str | Path = "build/dev", repeats: int = 9) -> dict:
             "pm_prob": settings.pm_prob,
         },
         "pymoo_import_s": import_s,
-        "plan_s": _stats(cold),
-        "warm_replan_s": _stats(warm),
-        "population_evaluation_ms": _stats(evals),
-        "nsga2_loop_trivial_problem_s": _stats(loop_trivial),
-        "pymoo_nsga2_class_trivial_problem_s": _stats(pymoo_trivial),
-        "pymoo_nsga2_class_plan_s": _stats(pymoo_plan),
+        "plan_s": stats(cold),
+        "warm_replan_s": stats(warm),
+        "population_evaluation_ms": stats(evals),
+        "nsga2_loop_trivial_problem_s": stats(loop_trivial),
+        "pymoo_nsga2_class_trivial_problem_s": stats(pymoo_trivial),
+        "pymoo_nsga2_class_plan_s": stats(pymoo_plan),
         "plan_quality": medians(cold_q),
         "warm_replan_quality": medians(warm_q),
         "cold_replan_quality_same_goal": medians(fresh_q),
@@ -145,16 +140,10 @@ def run(build_dir: str | Path = "build/dev", repeats: int = 9) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", default=None, help="output file (default: print)")
-    parser.add_argument("--repeats", type=int, default=9, help="timed plans (default 9)")
-    args = parser.parse_args(argv)
-    text = json.dumps(run(repeats=args.repeats), indent=2)
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(text + "\n")
-    print(text)
-    return 0
+    def options(parser: argparse.ArgumentParser) -> None:
+        parser.add_argument("--repeats", type=int, default=9, help="timed plans (default 9)")
+
+    return cli(run, __doc__, argv, options)
 
 
 if __name__ == "__main__":

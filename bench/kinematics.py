@@ -10,7 +10,6 @@ usage: python bench/kinematics.py [--build-dir build/dev] [--json out.json]
 
 from __future__ import annotations
 
-import argparse
 import json
 import subprocess
 import tempfile
@@ -18,6 +17,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _common import cli, stats
 
 from aeroqp import _core, models
 
@@ -39,9 +39,6 @@ def export_model(robot, path: Path) -> None:
         lines.append(f"frame {core.frame_names[f]} {core.frame_joint(f)} {T}")
     path.write_text("\n".join(lines) + "\n")
 
-
-def _stats(samples_ns: list[float]) -> dict[str, float]:
-    return {"median_ns": float(np.median(samples_ns)), "p99_ns": float(np.percentile(samples_ns, 99))}
 
 
 def bench_python(robot, batches: int = 400, batch_size: int = 50) -> dict[str, dict[str, float]]:
@@ -70,7 +67,7 @@ def bench_python(robot, batches: int = 400, batch_size: int = 50) -> dict[str, d
                 fn()
             if b >= batches // 10:
                 samples.append((time.perf_counter_ns() - t0) / batch_size)
-        out[name] = _stats(samples)
+        out[name] = stats(samples, "_ns")
     return out
 
 
@@ -95,17 +92,9 @@ def run(build_dir: str | Path = "build/dev") -> dict:
     return result
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--build-dir", default="build/dev", help="CMake build directory holding bench_kinematics")
-    parser.add_argument("--json", help="write the results here")
-    args = parser.parse_args()
-    result = run(args.build_dir)
-    text = json.dumps(result, indent=2)
-    if args.json:
-        Path(args.json).write_text(text + "\n")
-    print(text)
+def main(argv: list[str] | None = None) -> int:
+    return cli(run, __doc__, argv)
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

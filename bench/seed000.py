@@ -8,13 +8,11 @@ usage: python bench/seed000.py [--json out.json]
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
 from pathlib import Path
 
 import numpy as np
-from carma import _time_us
+from _common import cli, time_us
 
 import aeroqp as aq
 from aeroqp import scenarios, tasks
@@ -69,11 +67,11 @@ def run(build_dir: str | Path = "build/dev") -> dict:
         "unit": "microseconds per call",
         "automaton_check_2_neighbors_s": check_s,
         "automaton_check_cases": report.n_cases,
-        "supervisor_step": _time_us(lambda: sup.step(next(clock), 0.0, p, v, p_o, v_o), 3000, 300),
-        "scaling_filter_step_20": _time_us(lambda: filt.step(nominal), 3000, 300),
-        "tasks_update_fov_iv_mjl": _time_us(update_tasks, 3000, 300),
-        "hierarchy_solve_iv_fov_mjl_nsb": _time_us(lambda: hierarchy.solve(zeta_u_dot), 3000, 300),
-        "plant_advance_20ms": _time_us(lambda: plant.advance(0.02), 500, 50),
+        "supervisor_step": time_us(lambda: sup.step(next(clock), 0.0, p, v, p_o, v_o), 3000, 300),
+        "scaling_filter_step_20": time_us(lambda: filt.step(nominal), 3000, 300),
+        "tasks_update_fov_iv_mjl": time_us(update_tasks, 3000, 300),
+        "hierarchy_solve_iv_fov_mjl_nsb": time_us(lambda: hierarchy.solve(zeta_u_dot), 3000, 300),
+        "plant_advance_20ms": time_us(lambda: plant.advance(0.02), 500, 50),
     }
     duration = 10.0
     t0 = time.perf_counter()
@@ -82,15 +80,9 @@ def run(build_dir: str | Path = "build/dev") -> dict:
     return result
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", help="write the timings as JSON")
-    args = parser.parse_args()
-    result = run()
-    print(json.dumps(result, indent=2))
-    if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
+def main(argv: list[str] | None = None) -> int:
+    return cli(run, __doc__, argv)
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -1,26 +1,12 @@
 // Kinematics kernel: Jacobians against central finite differences of the forward kinematics (both
 // parametrisations, DH and joint-spec models with revolute, prismatic and fixed joints), the J_c / J_u split,
-// typed errors, and zero heap allocations across many updates (global operator new is counted).
-#include <atomic>
-#include <cstdlib>
-#include <new>
+// typed errors, and zero heap allocations across many updates (operator new and malloc counted).
 #include <random>
 
 #include "aeroqp/errors.hpp"
 #include "aeroqp/kinematics/kinematics.hpp"
+#include "alloc_counter.hpp"
 #include "check.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace aeroqp::kinematics;
 using Eigen::Matrix4d;
@@ -160,7 +146,8 @@ int main() {
   VectorXd zeta = VectorXd::Constant(m.n_dof(), 0.2);
   MatrixXd J_ee(6, m.n_dof()), J_c(6, m.n_actuated()), J_u(6, m.n_dof() - m.n_actuated());
   const int ee = m.frame_id("ee");
-  const long before = g_allocations.load();
+#if AEROQP_ALLOC_COUNTING
+  const long before = aeroqp_test::allocations();
   for (int i = 0; i < 10000; ++i) {
     zeta[i % m.n_dof()] += 1e-4;
     update(m, data, zeta);
@@ -169,6 +156,7 @@ int main() {
     split_columns(m, J_ee, J_c, J_u);
   }
   CHECK(before > 0);  // the counter sees the model and data allocations
-  CHECK(g_allocations.load() == before);
+  CHECK(aeroqp_test::allocations() == before);
+#endif
   return aeroqp_test::report("test_kinematics");
 }

@@ -1,9 +1,6 @@
 // Task layer: every task's Jacobian against central finite differences of its value (C++ side of the shared
 // Python checker), the velocity-level rows, and zero heap allocations across many updates of all tasks.
-#include <atomic>
-#include <cstdlib>
 #include <memory>
-#include <new>
 #include <vector>
 
 #include "aeroqp/kinematics/kinematics.hpp"
@@ -11,19 +8,8 @@
 #include "aeroqp/tasks/limits.hpp"
 #include "aeroqp/tasks/manipulability.hpp"
 #include "aeroqp/tasks/relative.hpp"
+#include "alloc_counter.hpp"
 #include "check.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace aeroqp;
 using namespace aeroqp::tasks;
@@ -108,13 +94,15 @@ int main() {
   CHECK(std::isinf(iv->velocity_upper()[0]));
 
   // Zero heap allocations once sized.
-  const long before = g_allocations.load();
+#if AEROQP_ALLOC_COUNTING
+  const long before = aeroqp_test::allocations();
   for (int i = 0; i < 5000; ++i) {
     zeta[i % m.n_dof()] += 1e-4;
     kinematics::update(m, d, zeta);
     for (auto& t : all) t->update(d);
   }
   CHECK(before > 0);
-  CHECK(g_allocations.load() == before);
+  CHECK(aeroqp_test::allocations() == before);
+#endif
   return aeroqp_test::report("test_tasks");
 }

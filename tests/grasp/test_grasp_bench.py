@@ -3,14 +3,22 @@
 import importlib.util
 from pathlib import Path
 
-_SPEC = importlib.util.spec_from_file_location(
-    "grasp_planning_bench", Path(__file__).resolve().parents[2] / "bench" / "grasp_planning.py"
-)
-grasp_planning = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(grasp_planning)
+import pytest
+
+BENCH = Path(__file__).resolve().parents[2] / "bench"
 
 
-def test_bench_reports_plan_and_warm_replan_statistics():
+@pytest.fixture
+def grasp_planning(monkeypatch):
+    """bench/grasp_planning.py as a module, with bench/ importable (its shared helpers live in bench/_common.py)."""
+    monkeypatch.syspath_prepend(str(BENCH))
+    spec = importlib.util.spec_from_file_location("grasp_planning_bench", BENCH / "grasp_planning.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_bench_reports_plan_and_warm_replan_statistics(grasp_planning):
     out = grasp_planning.run(repeats=1)
     for key in ("plan_s", "warm_replan_s", "population_evaluation_ms", "nsga2_loop_trivial_problem_s",
                 "pymoo_nsga2_class_trivial_problem_s", "pymoo_nsga2_class_plan_s"):
