@@ -452,10 +452,16 @@ void ActiveSetLevels::eqp() {
 double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, Index skip_soft) const {
   double t = 1.0;
   kind = 0;
-  const double dn = a_.d.norm();
+  // Overflow-safe norms: on extreme inputs a plain norm is inf and every direction test would pass.
+  const double dn = a_.d.blueNorm();
   // A step at rounding level is no motion: nothing can block it (otherwise a constraint dependent on the
   // working set would be added, dropped as dependent and added again).
-  if (dn <= kNoMotion * (1.0 + w_.y.norm())) return t;
+  if (dn <= kNoMotion * (1.0 + w_.y.blueNorm())) return t;
+  // |c . d| negligible against |c| |d| (never when that product overflows).
+  auto negligible = [dn](double cd, double c_norm) {
+    const double thr = kDirTol * c_norm * dn;
+    return std::isfinite(thr) && std::abs(cd) <= thr;
+  };
   auto consider = [&](double tr, int k, Index id, std::int8_t sd) {
     tr = std::max(0.0, tr);
     if (tr < t) {
@@ -469,7 +475,7 @@ double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, I
     for (Index j = 0; j < n_; ++j) {
       if (a_.in_ws[static_cast<std::size_t>(j)]) continue;
       const double dj = a_.d[j];
-      if (std::abs(dj) <= kDirTol * dn) continue;
+      if (negligible(dj, 1.0)) continue;
       if (dj > 0.0 && std::isfinite(w_.ub[j])) consider((w_.ub[j] - w_.y[j]) / dj, 1, j, 1);
       if (dj < 0.0 && std::isfinite(w_.lb[j])) consider((w_.lb[j] - w_.y[j]) / dj, 1, j, -1);
     }
@@ -477,14 +483,14 @@ double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, I
   for (Index row = 0; row < ib_; ++row) {
     if (!a_.hard[static_cast<std::size_t>(row)] || a_.in_ws[static_cast<std::size_t>(n_ + row)]) continue;
     const double dr = a_.Cd[row];
-    if (std::abs(dr) <= kDirTol * w_.C_norm[row] * dn) continue;
+    if (negligible(dr, w_.C_norm[row])) continue;
     if (dr > 0.0 && std::isfinite(w_.up[row])) consider((w_.up[row] - a_.Cy[row]) / dr, 1, n_ + row, 1);
     if (dr < 0.0 && std::isfinite(w_.lo[row])) consider((w_.lo[row] - a_.Cy[row]) / dr, 1, n_ + row, -1);
   }
   for (Index row = ib_; row < ib_ + mi_; ++row) {
     if (row == skip_soft) continue;
     const double dr = a_.Cd[row];
-    if (std::abs(dr) <= kDirTol * w_.C_norm[row] * dn) continue;
+    if (negligible(dr, w_.C_norm[row])) continue;
     const double v = a_.Cy[row];
     switch (a_.soft[static_cast<std::size_t>(row)]) {
       case 0:  // satisfied row: breakpoint where it leaves its bounds
@@ -599,7 +605,7 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
     for (Index row = ib_; row < ib_ + mi_; ++row) set_soft(row, a_.soft_guess[static_cast<std::size_t>(row)]);
     ++it;
     eqp();
-    done = kkt_at_trial();
+    done = a_.d.allFinite() && kkt_at_trial();
   }
   if (!done) {
     // Primal active set from y_start. After a failed warm trial the guessed working set is kept: its
@@ -619,6 +625,11 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
         break;
       }
       eqp();
+      if (!a_.d.allFinite()) {  // overflow on extreme inputs: keep the last feasible iterate
+        status = SolveStatus::NumericalFailure;
+        objective_qr_reusable_ = false;
+        break;
+      }
       int kind = 0;
       Index which = -1;
       std::int8_t side = 0;
@@ -730,6 +741,19 @@ SolveStatus ActiveSetLevels::run(Results& res) {
     res.iterations += it;
   }
   a_.guess_valid = true;
+  // The variable bounds hold for every level whatever happened above: on extreme inputs (products beyond
+  // double range) the arithmetic can break that, and then x is put back inside and the solve reported as
+  // a numerical failure, never as solved.
+  if (w_.has_bounds) {
+    bool outside = false;
+    for (Index j = 0; j < n_; ++j) {
+      double& y = w_.y[j];
+      if (y >= w_.lb[j] - feas_tol(w_.lb[j]) && y <= w_.ub[j] + feas_tol(w_.ub[j])) continue;
+      outside = true;
+      y = std::isfinite(y) ? std::min(std::max(y, w_.lb[j]), w_.ub[j]) : std::min(std::max(0.0, w_.lb[j]), w_.ub[j]);
+    }
+    if (outside) status = SolveStatus::NumericalFailure;
+  }
   return status;
 }
 

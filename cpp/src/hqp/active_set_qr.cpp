@@ -41,15 +41,18 @@ void WorkingSetQr::reflect(Index j, double* x) const {
 }
 
 double WorkingSetQr::make_reflector(Index k) {
+  // Computed on the column scaled by its largest entry: no overflow or underflow of the squares at
+  // extreme scales (entries beyond 1e154 or below 1e-154).
   double* x = qr_.col(k).data();
-  const double tail = qr_.col(k).segment(k + 1, rows_ - k - 1).squaredNorm();
+  const Index m = rows_ - k - 1;
   const double x0 = x[k];
-  if (tail <= std::numeric_limits<double>::min()) {
+  const double s = m > 0 ? qr_.col(k).segment(k + 1, m).cwiseAbs().maxCoeff() : 0.0;
+  if (s == 0.0) {
     tau_[k] = 0.0;
-    for (Index i = k + 1; i < rows_; ++i) x[i] = 0.0;
     return x0;
   }
-  double beta = std::sqrt(x0 * x0 + tail);
+  const double tail = (qr_.col(k).segment(k + 1, m) / s).squaredNorm(), x0s = x0 / s;
+  double beta = s * std::sqrt(x0s * x0s + tail);
   if (x0 >= 0.0) beta = -beta;
   const double inv = 1.0 / (x0 - beta);
   for (Index i = k + 1; i < rows_; ++i) x[i] *= inv;
@@ -63,7 +66,7 @@ bool WorkingSetQr::append(const Eigen::Ref<const Eigen::VectorXd>& c, double tol
   double* x = qr_.col(k_).data();
   qr_.col(k_).head(rows_) = c.head(rows_);
   for (Index j = 0; j < k_; ++j) reflect(j, x);
-  if (qr_.col(k_).segment(k_, rows_ - k_).norm() <= tol) return false;
+  if (qr_.col(k_).segment(k_, rows_ - k_).blueNorm() <= tol) return false;
   make_reflector(k_);
   ++k_;
   return true;
@@ -85,7 +88,7 @@ Index WorkingSetQr::factorize_pivoted(double tol) {
   const Index m = rows_, n = cols_, kmax = std::min(m, n);
   for (Index j = 0; j < n; ++j) {
     perm_[static_cast<std::size_t>(j)] = j;
-    norms_[j] = norms_ref_[j] = qr_.col(j).head(m).norm();
+    norms_[j] = norms_ref_[j] = qr_.col(j).head(m).blueNorm();
   }
   // A downdated norm below this fraction of its reference is recomputed (the xGEQP3 safeguard).
   const double recompute = std::sqrt(std::numeric_limits<double>::epsilon());
@@ -110,7 +113,7 @@ Index WorkingSetQr::factorize_pivoted(double tol) {
       const double t = std::max(0.0, 1.0 - ratio * ratio);
       const double scaled = norms_[j] / norms_ref_[j];
       if (t * scaled * scaled <= recompute) {
-        norms_[j] = norms_ref_[j] = qr_.col(j).segment(k + 1, m - k - 1).norm();
+        norms_[j] = norms_ref_[j] = qr_.col(j).segment(k + 1, m - k - 1).blueNorm();
       } else {
         norms_[j] *= std::sqrt(t);
       }
