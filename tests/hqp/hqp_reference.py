@@ -90,7 +90,14 @@ def _qp(P, q, G, h, A, b) -> np.ndarray:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         solution = qpsolvers.solve_problem(problem, solver="clarabel", **kwargs)
-    status = str(solution.extras.get("status", ""))
+        status = str(solution.extras.get("status", ""))
+        if (solution.x is None or not solution.found) and G is not None:
+            # Hard rows active at the current point carry rounding noise in h (~1e-16) that can make the
+            # feasible set look empty to the interior point method: retry with h relaxed by 1e-10 (the
+            # polish below restores the active rows exactly).
+            problem.h = h + 1e-10 * (1.0 + np.abs(h))
+            solution = qpsolvers.solve_problem(problem, solver="clarabel", **kwargs)
+            status = str(solution.extras.get("status", ""))
     if solution.x is None or not (solution.found or "AlmostSolved" in status):
         raise RuntimeError(f"reference QP failed: {status}")
     return _polish(P, q, G, h, A, b, solution.x)
@@ -128,6 +135,15 @@ def _polish(P, q, G, h, A, b, z: np.ndarray) -> np.ndarray:
     return best
 
 
+def _truncated(M: np.ndarray, tol: float) -> np.ndarray:
+    """M with its singular values <= tol set to 0: rows that lie in the span of higher levels (E N ~ 1e-16)
+    must not move x, and a pseudo-inverse of their rounding noise would (by ~1e16 along N)."""
+    if M.size == 0:
+        return M
+    U, s, Vt = np.linalg.svd(M, full_matrices=False)
+    return (U * np.where(s > tol, s, 0.0)) @ Vt
+
+
 def lexicographic(
     n: int,
     levels: list[Level],
@@ -152,7 +168,7 @@ def lexicographic(
         r, mi = N.shape[1], C.shape[0]
         if r > 0:
             # Variables (u, v): x = x + N u, v the slacks of this level's inequality rows.
-            EN = E @ N
+            EN = _truncated(E @ N, rank_tol * max(np.linalg.norm(E, axis=1).max(initial=0.0), 1e-300))
             P = np.zeros((r + mi, r + mi))
             P[:r, :r] = EN.T @ EN
             P[r:, r:] = np.eye(mi)

@@ -9,33 +9,36 @@ import pytest
 from hqp_problems import KINDS, build, random_hierarchy
 from hqp_reference import level_value, lexicographic
 
-SEEDS = range(36)
+# 400 seeds x 5 kinds = 2000 seeded random problems, each solved by both backends against one reference.
+SEEDS = range(400)
 TOL = 1e-7
-
-
-def _solve(seed: int, kind: str, backend: str):
-    n, levels, lb, ub = random_hierarchy(seed, kind, bounds=seed % 2 == 0)
-    h = build(n, levels, lb, ub, backend=backend)
-    x = h.solve()
-    return n, levels, lb, ub, h, x
+# The cascade solves each level to proxqp's accuracy and freezes that level's slacks: an error of ~1e-10 on
+# a level propagates to the levels below through the conditioning of the hierarchy (conflicting seed 268:
+# level 1 high by 8e-11, level 2 low by 1.2e-6), so its agreement is checked to 1e-5.
+TOL_CASCADE = 1e-5
 
 
 @pytest.mark.parametrize("kind", KINDS)
-@pytest.mark.parametrize("backend", ["active_set", "cascade"])
-def test_per_level_optimal_values_match_reference(backend: str, kind: str) -> None:
+def test_per_level_optimal_values_match_reference(kind: str) -> None:
     for seed in SEEDS:
-        n, levels, lb, ub, h, x = _solve(seed, kind, backend)
+        n, levels, lb, ub = random_hierarchy(seed, kind, bounds=seed % 2 == 0)
         ref = lexicographic(n, levels, lb, ub)
-        ours = np.array([level_value(L, x) for L in levels])
-        np.testing.assert_allclose(ours, ref.values, rtol=TOL, atol=TOL, err_msg=f"{backend} {kind} seed {seed}")
-        # The residual norms the solver reports are those of its own x.
-        np.testing.assert_allclose(h.results.level_residuals ** 2, ours, rtol=1e-9, atol=1e-12)
-        if lb is not None:
-            assert np.all(x >= lb - 1e-9) and np.all(x <= ub + 1e-9)
-        if backend == "active_set":
-            # The minimum-norm choice makes the lexicographic solution unique.
-            np.testing.assert_allclose(x, ref.x, atol=1e-6, err_msg=f"{kind} seed {seed}")
-            assert h.results.status == "solved"
+        for backend in ("active_set", "cascade"):
+            h = build(n, levels, lb, ub, backend=backend)
+            x = h.solve()
+            ours = np.array([level_value(L, x) for L in levels])
+            tol = TOL if backend == "active_set" else TOL_CASCADE
+            np.testing.assert_allclose(ours, ref.values, rtol=tol, atol=tol, err_msg=f"{backend} {kind} seed {seed}")
+            # The residual norms the solver reports are those of its own x.
+            np.testing.assert_allclose(h.results.level_residuals ** 2, ours, rtol=1e-9, atol=1e-12)
+            if lb is not None:
+                # proxqp meets the bounds to its accuracy (up to 1.3e-9 over on generic seed 262).
+                slack = 1e-9 if backend == "active_set" else 1e-8
+                assert np.all(x >= lb - slack) and np.all(x <= ub + slack), f"{backend} {kind} seed {seed}"
+            if backend == "active_set":
+                # The minimum-norm choice makes the lexicographic solution unique.
+                np.testing.assert_allclose(x, ref.x, atol=1e-6, err_msg=f"{kind} seed {seed}")
+                assert h.results.status == "solved"
 
 
 @pytest.mark.parametrize("kind", KINDS)

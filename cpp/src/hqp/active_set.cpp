@@ -75,6 +75,7 @@ class ActiveSetLevels {
   void truncate_qr(Index pos);
   void clear_ws();
   void soft_from_values();
+  bool soft_consistent() const;
   void set_soft(Index row, std::int8_t state);
 
   const Settings& s_;
@@ -136,6 +137,24 @@ void ActiveSetLevels::clear_ws() {
   a_.gt_count = 0;
   a_.qr_w.truncate(0);
   mt_dirty_ = true;
+}
+
+bool ActiveSetLevels::soft_consistent() const {
+  for (Index row = ib_; row < ib_ + mi_; ++row) {
+    const double v = a_.Cy[row];
+    switch (a_.soft[static_cast<std::size_t>(row)]) {
+      case 0:
+        if (v > w_.up[row] + feas_tol(w_.up[row]) || v < w_.lo[row] - feas_tol(w_.lo[row])) return false;
+        break;
+      case 1:
+        if (v < w_.up[row] - feas_tol(w_.up[row])) return false;
+        break;
+      default:
+        if (v > w_.lo[row] + feas_tol(w_.lo[row])) return false;
+        break;
+    }
+  }
+  return true;
 }
 
 void ActiveSetLevels::set_soft(Index row, std::int8_t state) {
@@ -646,7 +665,14 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
         continue;
       }
       Index worst = -1;
-      if (multipliers_ok(worst)) break;
+      if (multipliers_ok(worst)) {
+        // A row let through a breakpoint (the one just flipped back inside is not blocked on the next
+        // step, against cycling at a kink) may have left its bounds: then its state is wrong and the
+        // point is not optimal for the true objective; restart from consistent states.
+        if (soft_consistent()) break;
+        soft_from_values();
+        continue;
+      }
       remove_ws(worst);
     }
   }
