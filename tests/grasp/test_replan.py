@@ -130,6 +130,7 @@ def test_moving_target_scenario_replans_once_and_grasps(moving_run):
     m = moving_run["metrics"]
     assert 0.10 <= m["relocation_m"] <= 0.18
     assert m["replans_n"] == 1 and m["replan_status"] == ["re-planned"] and len(m["replan_times_s"]) == 1
+    assert isinstance(m["replan_within_budget"], bool)  # a wall-time question: reported, never asserted
     assert m["replan_generations_n"] == NSGA2Settings().warm_generations
     assert m["cold_replan_generations_n"] == NSGA2Settings().generations and m["cold_replan_limits_respected"]
     assert m["replan_limits_respected"] and m["limits_respected"] and m["min_clearance_m"] > D_SAFE

@@ -8,7 +8,10 @@ tracking PD turns the camera and the vehicle (eq 18-19), the trajectory is compe
 latest detection (eq 20-22) and followed by the time-differential filter (eq 23). The gripper closes at
 t_g + ``close_after_s``; the grasp succeeds when the target's grasp point is inside the gripper's tolerance
 box and no link touched an obstacle. Each run also executes the same plan without compensation (unless
-``no_compensation`` is set, which runs only that) to report what compensation buys.
+``no_compensation`` is set, which runs only that) to report what compensation buys. With ``moving_target``
+(not from seed 001) the target is relocated by 10-18 cm during the approach; the relocation is detected
+through the camera and each execution re-plans from a warm start, from the moving state of the trajectory it
+follows, and switches to the new trajectory (see :class:`GraspScenarioParams`).
 """
 
 from __future__ import annotations
@@ -321,8 +324,8 @@ def _replan(segment: _Segment, T_plan_target: np.ndarray, t_switch: float, P: Gr
     plan frame's. cold: also plan from scratch (not used, for comparison). Returns the record (status, times,
     objectives, verification, start state) and the new segment (None when the re-plan failed)."""
     theta, omega, alpha = segment.reference(t_switch)
-    record: dict = {"t_switch_s": t_switch, "q_start": theta.tolist(), "omega_start": omega.tolist(),
-                    "alpha_start": alpha.tolist()}
+    record: dict = {"t_switch_s": t_switch, "budget_s": P.replan_budget_s, "q_start": theta.tolist(),
+                    "omega_start": omega.tolist(), "alpha_start": alpha.tolist()}
     T_base_target = invert_pose(grasp_octocopter.T_VEHICLE_BASE) @ T_plan_target
     q_goal = _goal_angles(T_base_target, segment.obstacles_base, theta, P)
     if q_goal is None:
@@ -482,6 +485,8 @@ def _replan_metrics(run: _Execution, suffix: str = "") -> dict:
                  f"replan_status{suffix}": [r["status"] for r in run.replans]}
     if done:
         out[f"replan_time_max{suffix}_s"] = max(out[f"replan_times{suffix}_s"])
+        # the simulation switches replan_budget_s after the detection; did the wall time fit in it?
+        out[f"replan_within_budget{suffix}"] = all(r["wall_time_s"] <= r["budget_s"] for r in done)
         out[f"replan_limits_respected{suffix}"] = all(r["limits_respected"] for r in done)
         out[f"replan_min_clearance{suffix}_m"] = min(r["min_clearance_m"] for r in done)
     jumps = []
