@@ -80,7 +80,8 @@ def _configure(fdp, task, robot) -> None:
         elif op == 4 and hasattr(task, "set_other"):
             call(t, f"{name}.set_other", task.set_other, consume_array(fdp, (3,)), core=True)
         elif op == 5 and hasattr(task, "set_obstacle"):
-            call(t, f"{name}.set_obstacle", lambda: task.set_obstacle(consume_array(fdp, (3,)), radius=_number(fdp)))
+            call(t, f"{name}.set_obstacle", lambda: task.set_obstacle(consume_array(fdp, (3,)), radius=_number(fdp)),
+                 core=True)  # fmt: skip
         elif op == 6:
             call(t, f"{name}.gain", setattr, task, "gain", _number(fdp), core=True)
 
