@@ -93,6 +93,56 @@ long check_backend(Backend backend, bool inequalities, int solves, bool redundan
   return allocated;
 }
 
+// A 40-variable hierarchy whose joint limits keep most rows active: the active set's paths for large
+// working sets (column updates of its QR, drops, the objective reflected through the working-set null
+// space, selection rows, the row-rotation null-space update) stay allocation-free as well.
+void check_large_active_set(int solves) {
+  const int n = 40, arm = n - 4;
+  Problem p(n);
+  MatrixXd S = MatrixXd::Zero(arm, n), J = MatrixXd::Zero(6, n);
+  for (int j = 0; j < arm; ++j) S(j, 4 + j) = 1.0;
+  p.add_level();
+  const TaskId limits = p.add_inequality(0, S, VectorXd::Constant(arm, -0.1), VectorXd::Constant(arm, 0.1));
+  p.add_level();
+  const TaskId ee = p.add_equality(1, MatrixXd::Identity(6, n), VectorXd::Zero(6));
+  p.add_level();
+  const TaskId posture = p.add_equality(2, S, VectorXd::Zero(arm));
+  p.set_variable_bounds(VectorXd::Constant(n, -1.0), VectorXd::Constant(n, 1.0));
+  VectorXd lo(arm), up(arm), b_ee(6), b_posture(arm);
+  auto cycle = [&](int k) {
+    const double t = 0.01 * k;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < n; ++j) J(i, j) = std::sin(0.37 * (i + 1) * (j + 1) + 0.3 * t) + (i == j ? 1.5 : 0.0);
+    for (int i = 0; i < 6; ++i) b_ee[i] = 0.8 * std::sin(t + 0.5 * i);
+    for (int i = 0; i < arm; ++i) {
+      b_posture[i] = 0.2 * std::cos(0.5 * t + i);
+      lo[i] = -0.05 - 0.04 * std::sin(t + i);
+      up[i] = 0.05 + 0.04 * std::cos(t + i);
+    }
+    p.set_matrix(ee, J);
+    p.set_target(ee, b_ee);
+    p.set_target(posture, b_posture);
+    p.set_bounds(limits, lo, up);
+  };
+  Solver solver;
+  solver.settings.backend = Backend::ActiveSet;
+  cycle(0);
+  solver.solve(p);
+  long active = 0;
+  const long before = aeroqp_test::allocations();
+  for (int k = 1; k <= solves; ++k) {
+    cycle(k);
+    const Results& r = solver.solve(p);
+    for (auto a : r.active) active += a != 0;
+    CHECK(r.status == SolveStatus::Solved);
+  }
+  const long allocated = aeroqp_test::allocations() - before;
+  std::printf("  active_set 40 variables %5d solves: %ld allocations, %ld active inequality rows seen\n", solves,
+              allocated, active);
+  CHECK(allocated == 0);
+  CHECK(active > solves * arm / 2);
+}
+
 }  // namespace
 
 int main() {
@@ -100,6 +150,7 @@ int main() {
   check_backend(Backend::ActiveSet, false, 5000);
   check_backend(Backend::ActiveSet, true, 5000);
   check_backend(Backend::ActiveSet, true, 2000, true);
+  check_large_active_set(500);
   check_backend(Backend::Recursion, false, 5000);
   check_backend(Backend::Nsb, false, 5000);
   check_backend(Backend::Activation, true, 3000);
