@@ -1,6 +1,10 @@
 // Closed-loop benchmark of the control step from C++: one robot tracking a moving end-effector target for
 // `steps` cycles, timing the solve, the kinematics + task update and the whole step (target + update +
-// solve) separately, with the tracking error and the limit activity of the run. The robot comes as an
+// solve) separately, with the tracking error and the limit activity of the run. "phases_us" splits one step
+// (medians): kinematics (forward kinematics), tasks (every task's error, Jacobian and velocity rows),
+// assembly (the rest of target + ControlStep::update: the pose target, the rows and the limits written into
+// the hqp::Problem) and solve. kinematics and tasks are timed on a probe Data at the same zeta and target right after the step (they
+// repeat the update's work): assembly = update - kinematics - tasks of the same step. The robot comes as an
 // aeroqp-chain file, the problem (start, limits, gains, the target of every step) as a text file, both
 // written by bench/control.py from the peer benchmark's problem definition (aeroqp.benchmarks.problem), so
 // every number of the problem lives in one place.
@@ -29,6 +33,7 @@
 
 #include "aeroqp/control/control_step.hpp"
 #include "aeroqp/kinematics/chain_io.hpp"
+#include "aeroqp/kinematics/kinematics.hpp"
 
 using namespace aeroqp;
 using Eigen::VectorXd;
@@ -111,9 +116,11 @@ void run(const std::shared_ptr<const kinematics::Model>& model, const BenchProbl
                                                                 p.gain_ee);
   auto& yaw = step.emplace_task<tasks::VehicleYaw>(step.add_level(), p.gain_yaw);
   auto& posture = step.emplace_task<tasks::ArmPosture>(step.add_level(), p.gain_posture);
-  if (hierarchy == "equality") {
-    step.emplace_task<tasks::VehiclePosition>(step.add_level(), p.gain_yaw);  // holds the start position
+  std::vector<tasks::Task*> all_tasks = {&ee, &yaw, &posture};
+  if (hierarchy == "equality") {  // holds the start position
+    all_tasks.push_back(&step.emplace_task<tasks::VehiclePosition>(step.add_level(), p.gain_yaw));
   }
+  kinematics::Data probe(*model);
   VectorXd scale = VectorXd::Ones(6);
   scale.tail(3).setConstant(p.rotation_scale);
   step.set_gain_scale(ee, scale);
@@ -126,7 +133,7 @@ void run(const std::shared_ptr<const kinematics::Model>& model, const BenchProbl
   const int frame = model->frame_id(p.ee_frame);
   const int steps = static_cast<int>(p.targets.size());
 
-  std::vector<double> solve_ns, update_ns, step_ns;
+  std::vector<double> solve_ns, update_ns, step_ns, kinematics_ns, tasks_ns, assembly_ns;
   double pos2 = 0.0, rot2 = 0.0, pos_max = 0.0, rot_max = 0.0, iterations = 0.0;
   int at_limit = 0, violations = 0;
   for (int r = 0; r <= repeats; ++r) {  // run 0 warms up (caches, allocator, the first sizing)
@@ -141,10 +148,18 @@ void run(const std::shared_ptr<const kinematics::Model>& model, const BenchProbl
       const auto t1 = Clock::now();
       const hqp::Results& res = step.solve();
       const auto t2 = Clock::now();
+      const auto p0 = Clock::now();
+      kinematics::update(*model, probe, zeta);
+      const auto p1 = Clock::now();
+      for (tasks::Task* t : all_tasks) t->update(probe);
+      const auto p2 = Clock::now();
       if (r > 0 && k >= kWarmupSteps) {
         update_ns.push_back(ns(t0, t1));
         solve_ns.push_back(ns(t1, t2));
         step_ns.push_back(ns(t0, t2));
+        kinematics_ns.push_back(ns(p0, p1));
+        tasks_ns.push_back(ns(p1, p2));
+        assembly_ns.push_back(ns(t0, t1) - ns(p0, p2));
       }
       // Tracking error at the configuration of this step (before moving), as the peer harness measures it.
       const kinematics::Transform& T = step.data().T_world_frame[static_cast<std::size_t>(frame)];
@@ -169,13 +184,16 @@ void run(const std::shared_ptr<const kinematics::Model>& model, const BenchProbl
     }
   }
   const Stats s = stats(solve_ns), u = stats(update_ns), w = stats(step_ns);
+  const Stats pk = stats(kinematics_ns), pt = stats(tasks_ns), pa = stats(assembly_ns);
   std::printf("%s{\"hierarchy\": \"%s\", \"levels\": %d, \"n\": %d, \"steps\": %d, \"repeats\": %d, "
               "\"solve_us\": {\"median\": %.4f, \"p99\": %.4f}, \"update_us\": {\"median\": %.4f, \"p99\": %.4f}, "
-              "\"step_us\": {\"median\": %.4f, \"p99\": %.4f}, \"ee_pos_rms_m\": %.6g, \"ee_pos_max_m\": %.6g, "
+              "\"step_us\": {\"median\": %.4f, \"p99\": %.4f}, \"phases_us\": {\"kinematics\": %.4f, \"tasks\": %.4f, "
+              "\"assembly\": %.4f, \"solve\": %.4f}, \"ee_pos_rms_m\": %.6g, \"ee_pos_max_m\": %.6g, "
               "\"ee_rot_rms_rad\": %.6g, \"ee_rot_max_rad\": %.6g, \"at_limit_fraction\": %.4f, "
               "\"violations\": %d, \"mean_iterations\": %.3f}",
               first ? "" : ", ", hierarchy.c_str(), step.num_levels(), step.n(), steps, repeats, s.median / 1e3,
-              s.p99 / 1e3, u.median / 1e3, u.p99 / 1e3, w.median / 1e3, w.p99 / 1e3, std::sqrt(pos2 / steps),
+              s.p99 / 1e3, u.median / 1e3, u.p99 / 1e3, w.median / 1e3, w.p99 / 1e3, pk.median / 1e3, pt.median / 1e3, pa.median / 1e3,
+              s.median / 1e3, std::sqrt(pos2 / steps),
               pos_max, std::sqrt(rot2 / steps), rot_max, static_cast<double>(at_limit) / steps, violations,
               iterations / steps);
 }

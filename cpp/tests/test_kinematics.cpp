@@ -45,7 +45,8 @@ Model spec_model() {
   joints.push_back({"j3", JointType::Revolute, pose(0.0, 0.0, 0.5, 0.3, 0.0, 0.0), Vector3d(1, 0, 0)});
   std::vector<FrameSpec> frames = {{"after_fixed", 1, pose(0.1, 0.2, 0.3, 0.0, 0.0, 0.1)},
                                    {"ee", 3, pose(0.1, 0.2, 0.3, 0.05, 0.0, 0.02)},
-                                   {"on_vehicle", -1, pose(0.0, 0.0, 0.0, 0.3, 0.0, -0.1)}};
+                                   {"on_vehicle", -1, pose(0.0, 0.0, 0.0, 0.3, 0.0, -0.1)},
+                                   {"at_j3", 3, Matrix4d::Identity()}};
   return Model(joints, frames, {true, true, true, true, false, false});
 }
 
@@ -120,6 +121,15 @@ int main() {
   CHECK(spec.n_arm() == 3 && spec.n_dof() == 9 && spec.n_actuated() == 7);
   CHECK(spec.joint_zeta_index(1) == -1 && spec.joint_zeta_index(2) == 7);
   CHECK(spec.frame_id("ee") == 2 && spec.vehicle_frame() == "vehicle");
+  // A frame at its parent (identity placement) is copied by the update, not multiplied: the same pose.
+  const int at_j3 = spec.frame_id("at_j3");
+  CHECK(spec.frame_at_parent(0) && spec.frame_at_parent(at_j3) && !spec.frame_at_parent(spec.frame_id("ee")));
+  {
+    Data d3(spec);
+    update(spec, d3, VectorXd::LinSpaced(spec.n_dof(), -0.7, 0.9));
+    CHECK(d3.T_world_frame[at_j3].R == d3.T_world_joint[3].R && d3.T_world_frame[at_j3].p == d3.T_world_joint[3].p);
+    CHECK(d3.T_world_frame[0].R == d3.T_world_vehicle.R && d3.T_world_frame[0].p == d3.T_world_vehicle.p);
+  }
 
   // Typed errors.
   Data d(spec);

@@ -33,4 +33,7 @@ void require_shape(const char* what, long rows, long cols, long expected_rows, l
 /// Throws NonFiniteError("<what> holds NaN or Inf") unless all n values are finite.
 void require_finite(const char* what, const double* data, long n);
 
+/// True when all n values are finite (branch-free: the hot-path check of the control step).
+bool all_finite(const double* data, long n);
+
 }  // namespace aeroqp

@@ -75,7 +75,8 @@ void update(const Model& model, Data& data, const Eigen::Ref<const Eigen::Vector
   for (int f = 0; f < model.n_frames(); ++f) {
     const int j = model.frame_joint(f);
     const Transform& T_world_parent = j < 0 ? data.T_world_vehicle : data.T_world_joint[j];
-    data.T_world_frame[f] = T_world_parent * model.frame_placement(f);
+    // A frame at its parent (link frames, the vehicle body) is a copy: no product by the identity.
+    data.T_world_frame[f] = model.frame_at_parent(f) ? T_world_parent : T_world_parent * model.frame_placement(f);
   }
   // A finite but huge zeta or model placement (e.g. prismatic travel near DBL_MAX) can overflow a position
   // to Inf, or a Jacobian column (cross products of position differences) even when positions stay finite:

@@ -91,6 +91,9 @@ Model::Model(std::vector<JointSpec> joints, std::vector<FrameSpec> frames,
     frame_names_.push_back(f.name);
     frame_joints_.push_back(f.joint);
   }
+  for (const Transform& T : frame_placements_) {
+    frame_at_parent_.push_back(T.R == Eigen::Matrix3d::Identity() && T.p == Eigen::Vector3d::Zero());
+  }
 }
 
 bool Model::has_frame(const std::string& name) const {

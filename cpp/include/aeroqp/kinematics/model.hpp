@@ -81,6 +81,8 @@ class Model {
   const std::string& frame_name(int f) const { return frame_names_.at(f); }
   int frame_joint(int f) const { return frame_joints_[f]; }
   const Transform& frame_placement(int f) const { return frame_placements_[f]; }
+  /// True when frame f coincides with its parent (placement exactly the identity: the update copies it).
+  bool frame_at_parent(int f) const { return frame_at_parent_[f] != 0; }
   /// Frame index by name; throws UnknownNameError listing the known frames.
   int frame_id(const std::string& name) const;
   bool has_frame(const std::string& name) const;
@@ -101,6 +103,7 @@ class Model {
   std::vector<std::string> frame_names_;
   std::vector<int> frame_joints_;
   std::vector<Transform> frame_placements_;
+  std::vector<char> frame_at_parent_;
 };
 
 /// Options of a model built from a Denavit-Hartenberg table (see from_dh).
