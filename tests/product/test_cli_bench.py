@@ -12,10 +12,12 @@ from pathlib import Path
 
 import pytest
 
+import aeroqp
 from aeroqp import cli
 from aeroqp.benchmarks import solvers
 
-PYTHON_DIR = Path(__file__).resolve().parents[2] / "python"
+# The directory holding the aeroqp this suite imports (python/ in a dev tree, site-packages after `make install`).
+PACKAGE_PARENT = Path(aeroqp.__file__).resolve().parents[1]
 
 
 def test_bench_smoke_writes_json_and_summary(tmp_path, capsys):
@@ -60,7 +62,7 @@ def test_bench_help_lists_the_options():
         [sys.executable, "-m", "aeroqp", "bench", "--help"],
         capture_output=True,
         text=True,
-        env={"PYTHONPATH": str(PYTHON_DIR), "PATH": "/usr/bin:/bin"},
+        env={"PYTHONPATH": str(PACKAGE_PARENT), "PATH": "/usr/bin:/bin"},
         check=False,
     )
     assert proc.returncode == 0, proc.stderr
