@@ -51,7 +51,10 @@ hqp::TaskId ControlStep::add_task(int level, tasks::Task& task) {
           ? problem_.add_equality(level, task.jacobian(), task.target_velocity(), Eigen::VectorXd(), task.name())
           : problem_.add_inequality(level, task.jacobian(), task.velocity_lower(), task.velocity_upper(),
                                     task.name());
-  entries_.push_back({&task, id, Eigen::VectorXd(), Eigen::VectorXd()});
+  // A selection task's Jacobian holds rows of the identity set at construction (tasks/configuration.cpp):
+  // the problem keeps the copy made here and update() skips it.
+  const bool constant_rows = dynamic_cast<const tasks::SelectionTask*>(&task) != nullptr;
+  entries_.push_back({&task, id, constant_rows, Eigen::VectorXd(), Eigen::VectorXd()});
   return id;
 }
 
@@ -136,7 +139,7 @@ void ControlStep::update(const Eigen::Ref<const Eigen::VectorXd>& zeta) {
   for (Entry& e : entries_) {
     tasks::Task& t = *e.task;
     t.update(data_);
-    problem_.set_matrix(e.id, t.jacobian());
+    if (!e.constant_rows) problem_.set_matrix(e.id, t.jacobian());
     if (t.kind() == tasks::TaskKind::Inequality) {
       problem_.set_bounds(e.id, t.velocity_lower(), t.velocity_upper());
     } else if (e.gain_scale.size() == 0) {

@@ -13,7 +13,8 @@
 //   }
 //
 // step(zeta, zeta_u_dot) updates the forward kinematics at zeta, every task from it, writes the tasks'
-// full-model Jacobians and velocity-level targets / bounds into the hqp::Problem in place, sets the
+// full-model Jacobians (those that change: a selection task's constant rows only once, when added) and
+// velocity-level targets / bounds into the hqp::Problem in place, sets the
 // non-actuated velocities zeta_u_dot (the Problem moves J_u zeta_u_dot to the right-hand side, seed 000
 // eq 12: nothing else does it) and solves. The first call sizes the solver; later calls allocate nothing as
 // long as the structure (levels, tasks, limit placement, backend) is unchanged.
@@ -144,6 +145,7 @@ class ControlStep {
   struct Entry {
     tasks::Task* task;
     hqp::TaskId id;
+    bool constant_rows;          ///< a selection task: its Jacobian is fixed, written once by add_task
     Eigen::VectorXd gain_scale;  ///< empty: the task's own gain on every row
     Eigen::VectorXd b;           ///< scaled target (gain_scale set)
   };
