@@ -75,6 +75,10 @@ void bind_hqp(py::module_& m) {
       .def_property_readonly(
           "level_residuals", [](const Results& r) { return Eigen::VectorXd(r.level_residual); },
           "Per level (num_levels,): sqrt(sum w_i (a_i x - b_i)^2 + sum dist(c_j x, [l_j, u_j])^2).")
+      .def_property_readonly(
+          "level_scales", [](const Results& r) { return Eigen::VectorXd(r.level_scale); },
+          "Per level (num_levels,): |A|_F |x| + |b| over its rows; a level is satisfied when its residual is "
+          "<= satisfied_tol x this scale.")
       .def_property_readonly("level_status",
                              [](const Results& r) {
                                py::list out;

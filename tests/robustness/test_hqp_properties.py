@@ -43,8 +43,8 @@ def test_solution_is_finite_and_reported(hierarchy):
     res = h.results
     assert len(res.level_status) == len(hierarchy.levels) and set(res.level_status) <= STATUSES
     assert_finite(_residuals(h))
-    for status, r in zip(res.level_status, _residuals(h), strict=True):
-        assert (status == "satisfied") == (r <= h.settings.satisfied_tol) or status == "infeasible"
+    for status, r, scale in zip(res.level_status, _residuals(h), res.level_scales, strict=True):
+        assert (status == "satisfied") == (r <= h.settings.satisfied_tol * scale) or status == "infeasible"
     if hierarchy.bounds is not None:
         lo, up = hierarchy.bounds
         assert np.all(x >= lo - 1e-9) and np.all(x <= up + 1e-9)
@@ -54,14 +54,27 @@ def test_solution_is_finite_and_reported(hierarchy):
 @given(hierarchy=hierarchies(max_n=8, decades=2))
 def test_backends_agree(hierarchy):
     """The active-set backend and the proxqp cascade reach the same optimum on every level (scales
-    1e-2 .. 1e2: below, the cascade's absolute proxqp tolerance leaves level residuals ~1e-6 off, e.g. 1.4 %
-    of a 1e-4-scale task)."""
+    1e-2 .. 1e2; the cascade now scales each level before proxqp and is accurate at 1e-8 too, see
+    test_hqp_regressions, but at 1e-4 the fuzz profile still finds level residuals ~1 % apart on rank-deficient
+    7-variable hierarchies: open, sent to the HQP engineer)."""
     fast, reference = hierarchy.build(backend="active_set"), hierarchy.build(backend="cascade")
     fast.solve()
     reference.solve()
     if fast.results.status != "solved" or reference.results.status != "solved":
         return
     np.testing.assert_allclose(_residuals(fast), _residuals(reference), atol=_tolerance(hierarchy), rtol=1e-5)
+
+
+@PROFILE
+@given(hierarchy=hierarchies())
+def test_activation_stays_within_the_variable_bounds(hierarchy):
+    """seed 002 eq 17-18 (activation backend): whatever the levels, x stays inside the variable bounds."""
+    h = hierarchy.build(backend="activation")
+    x = h.solve()
+    assert_finite(x, _residuals(h))
+    if hierarchy.bounds is not None:
+        lo, up = hierarchy.bounds
+        assert np.all(x >= lo - 1e-9 * (1 + np.abs(lo))) and np.all(x <= up + 1e-9 * (1 + np.abs(up))), x
 
 
 @PROFILE

@@ -16,6 +16,42 @@ double violation(double v, double lo, double up) {
   if (v < lo) return v - lo;
   return 0.0;
 }
+
+/// Euclidean norm of the values added, without overflow or underflow of the squares (the scale / sum of
+/// squares accumulation of LAPACK's dnrm2); +inf once an infinite value was added.
+class NormAccumulator {
+ public:
+  void add(double v) {
+    const double a = std::abs(v);
+    if (a == 0.0) return;
+    if (!(a < INFINITY)) {
+      scale_ = INFINITY;
+    } else if (a > scale_) {
+      ssq_ = 1.0 + ssq_ * (scale_ / a) * (scale_ / a);
+      scale_ = a;
+    } else {
+      ssq_ += (a / scale_) * (a / scale_);
+    }
+  }
+  double value() const { return scale_ == INFINITY ? INFINITY : scale_ * std::sqrt(ssq_); }
+
+ private:
+  double scale_ = 0.0, ssq_ = 0.0;
+};
+
+/// a . y with finite a and y: when the plain sum overflows (+-inf, or NaN from inf - inf), it is recomputed
+/// on a / max|a| and y / max|y| (each term <= 1), giving the true value or +-inf, never NaN. NaN only when a
+/// itself holds Inf (a row overflowed at assembly).
+template <typename Row>
+double safe_dot(const Row& a, const VectorXd& y) {
+  const double v = a.dot(y);
+  if (std::isfinite(v)) return v;
+  const double sa = a.cwiseAbs().maxCoeff(), sy = y.cwiseAbs().maxCoeff();
+  if (!std::isfinite(sa) || !std::isfinite(sy)) return NAN;
+  double scaled = 0.0;
+  for (Index j = 0; j < y.size(); ++j) scaled += (a[j] / sa) * (y[j] / sy);
+  return scaled * sa * sy;
+}
 }  // namespace
 
 void setup_levels(const Problem& p, const Settings& s, Backend backend, Workspace& w) {
@@ -95,6 +131,7 @@ void size_results(const Problem& p, const Workspace& w, Results& res) {
   const std::size_t levels = static_cast<std::size_t>(p.num_levels());
   res.x.setZero(n);
   res.level_residual.setZero(static_cast<Index>(levels));
+  res.level_scale.setZero(static_cast<Index>(levels));
   res.level_status.assign(levels, LevelStatus::Satisfied);
   res.level_damping.setZero(static_cast<Index>(levels));
   res.level_iterations.setZero(static_cast<Index>(levels));
@@ -173,20 +210,29 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
 void fill_results(const Problem& p, const Settings& s, const Workspace& w, Results& res) {
   const Index n = p.n();
   res.x = w.y.cwiseProduct(w.scale);
+  const double y_norm = w.y.stableNorm();
   Index active_row = 0;
   for (std::size_t k = 0; k < w.levels.size(); ++k) {
     const EffectiveLevel& e = w.levels[k];
     if (!effective_user(e)) continue;
-    double eq2 = 0.0, in2 = 0.0;
+    // Residual r (equality rows: a x - b; inequality rows: distance to [l, u]) and the level's scale
+    // |A|_F |y| + |b| (with the violated bounds as b): the status is decided on r / scale, so it does not
+    // depend on the units of the level. A row whose value overflowed counts as an infinite residual.
+    NormAccumulator eq, in, row_size, target;
     for (Index i = 0; i < e.eq_rows; ++i) {
-      const double r = w.E.row(e.eq_begin + i).dot(w.y) - w.f[e.eq_begin + i];
-      eq2 += r * r;
+      const Index row = e.eq_begin + i;
+      const double r = safe_dot(w.E.row(row), w.y) - w.f[row];
+      eq.add(std::isnan(r) ? INFINITY : r);
+      row_size.add(w.E_norm[row] * y_norm);
+      target.add(w.f[row]);
     }
     for (Index i = 0; i < e.in_rows; ++i) {
       const Index row = e.in_begin + i;
-      const double v = w.C.row(row).dot(w.y);
-      const double viol = violation(v, w.lo[row], w.up[row]);
-      in2 += viol * viol;
+      const double v = safe_dot(w.C.row(row), w.y);
+      const double viol = std::isnan(v) ? INFINITY : violation(v, w.lo[row], w.up[row]);
+      in.add(viol);
+      row_size.add(w.C_norm[row] * y_norm);
+      if (viol != 0.0 && !std::isnan(v)) target.add(v > w.up[row] ? w.up[row] : w.lo[row]);
       if (w.backend != Backend::Activation) {
         const double tol = s.slack_tol * (1.0 + w.C_norm[row]);
         std::int8_t a = 0;
@@ -200,10 +246,16 @@ void fill_results(const Problem& p, const Settings& s, const Workspace& w, Resul
       ++active_row;
     }
     const std::size_t l = static_cast<std::size_t>(e.source);
-    res.level_residual[e.source] = std::sqrt(eq2 + in2);
-    if (std::sqrt(in2) > s.satisfied_tol) {
+    NormAccumulator total;
+    total.add(eq.value());
+    total.add(in.value());
+    const double residual = total.value(), scale = row_size.value() + target.value();
+    res.level_residual[e.source] = residual;
+    res.level_scale[e.source] = scale;
+    const double tol = s.satisfied_tol * scale;  // (an overflowed, infinite residual is never met)
+    if (!(in.value() <= tol) || in.value() == INFINITY) {
       res.level_status[l] = LevelStatus::Infeasible;
-    } else if (std::sqrt(eq2 + in2) > s.satisfied_tol) {
+    } else if (!(residual <= tol) || residual == INFINITY) {
       res.level_status[l] = LevelStatus::BestEffort;
     } else {
       res.level_status[l] = LevelStatus::Satisfied;

@@ -24,6 +24,8 @@ namespace pq = proxsuite::proxqp;
 namespace {
 constexpr double kBig = 1e20;  // proxqp's infinity
 double clip(double v) { return std::clamp(v, -kBig, kBig); }
+/// 1 / norm, or 1 for a zero (or non-finite) norm: the factor that brings a row to unit norm.
+double unit(double norm) { return norm > 0.0 && std::isfinite(norm) ? 1.0 / norm : 1.0; }
 }  // namespace
 
 struct CascadeLevel {
@@ -84,16 +86,24 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
     const auto Ek = w.E.middleRows(e.eq_begin, e.eq_rows);
     const double lambda =
         (e.source >= 0 && s.damping.mode == linalg::DampingMode::Constant) ? s.damping.lambda : 0.0;
-    L.H.topLeftCorner(n, n).noalias() = Ek.transpose() * Ek;
-    L.H.topLeftCorner(n, n).diagonal().array() += lambda * lambda;
+    // proxqp's tolerances are absolute: the level's objective is divided by sigma^2 (sigma its largest row
+    // norm; the minimiser does not change) and every constraint row brought to unit norm (the feasible set
+    // does not change), so that levels of scale 1e-8 are solved as accurately as levels of scale 1.
+    double sigma = 0.0;
+    if (e.eq_rows > 0) sigma = w.E_norm.segment(e.eq_begin, e.eq_rows).maxCoeff();
+    if (mi > 0) sigma = std::max(sigma, w.C_norm.segment(e.in_begin, mi).maxCoeff());
+    const double inv = unit(sigma);
+    L.H.topLeftCorner(n, n).noalias() = (inv * inv) * (Ek.transpose() * Ek);
+    L.H.topLeftCorner(n, n).diagonal().array() += (lambda * inv) * (lambda * inv);
     L.H.bottomRightCorner(mi, mi).setIdentity();
-    L.g.head(n).noalias() = -Ek.transpose() * w.f.segment(e.eq_begin, e.eq_rows);
-    L.g.head(n) -= (lambda * lambda) * w.y;
+    L.g.head(n).noalias() = -(inv * inv) * (Ek.transpose() * w.f.segment(e.eq_begin, e.eq_rows));
+    L.g.head(n) -= ((lambda * inv) * (lambda * inv)) * w.y;
     // Higher levels: equality rows frozen at their current (optimal) values.
     const Index n_eq = L.A.rows();
-    if (n_eq > 0) {
-      L.A.leftCols(n) = w.E.topRows(n_eq);
-      L.b.noalias() = w.E.topRows(n_eq) * w.y;
+    for (Index i = 0; i < n_eq; ++i) {
+      const double r = unit(w.E_norm[i]);
+      L.A.row(i).head(n) = r * w.E.row(i);
+      L.b[i] = r * w.E.row(i).dot(w.y);
     }
     Index row = 0;
     if (w.has_bounds) {
@@ -105,19 +115,20 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
       row = n;
     }
     for (Index i = 0; i < e.in_begin; ++i, ++row) {
-      L.C.row(row).head(n) = w.C.row(i);
+      const double r = unit(w.C_norm[i]);
+      L.C.row(row).head(n) = r * w.C.row(i);
       if (cs.frozen[static_cast<std::size_t>(i)]) {
-        L.l[row] = L.u[row] = w.C.row(i).dot(w.y);
+        L.l[row] = L.u[row] = r * w.C.row(i).dot(w.y);
       } else {
-        L.l[row] = clip(w.lo[i]);
-        L.u[row] = clip(w.up[i]);
+        L.l[row] = clip(r * w.lo[i]);
+        L.u[row] = clip(r * w.up[i]);
       }
     }
-    for (Index i = 0; i < mi; ++i, ++row) {
-      L.C.row(row).head(n) = w.C.row(e.in_begin + i);
+    for (Index i = 0; i < mi; ++i, ++row) {  // slack v / sigma: the level's rows scaled by 1 / sigma
+      L.C.row(row).head(n) = inv * w.C.row(e.in_begin + i);
       L.C(row, n + i) = -1.0;
-      L.l[row] = clip(w.lo[e.in_begin + i]);
-      L.u[row] = clip(w.up[e.in_begin + i]);
+      L.l[row] = clip(inv * w.lo[e.in_begin + i]);
+      L.u[row] = clip(inv * w.up[e.in_begin + i]);
     }
     L.qp.settings.eps_abs = s.cascade.eps_abs;
     L.qp.settings.eps_rel = 0.0;

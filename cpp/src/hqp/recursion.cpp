@@ -165,7 +165,11 @@ SolveStatus solve_activation(const Settings& s, Workspace& w, Results& res) {
         }
         rc.J.row(b + i) = w.C.row(row);
         rc.norms[b + i] = w.C_norm[row];
-        rc.t[b + i] = a > 0 ? as.gain * (w.up[row] * as.dt - as.delta) : as.gain * (w.lo[row] * as.dt + as.delta);
+        const double recover =
+            a > 0 ? as.gain * (w.up[row] * as.dt - as.delta) : as.gain * (w.lo[row] * as.dt + as.delta);
+        // The recovery target stays inside the row's own bounds: with little room (e.g. lower = upper = 0)
+        // K (room - delta) would push the row past its other bound.
+        rc.t[b + i] = std::clamp(recover, w.lo[row], w.up[row]);
       }
     }
     task_priority_recursion(s, w, res);

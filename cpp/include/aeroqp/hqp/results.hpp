@@ -8,7 +8,9 @@
 
 namespace aeroqp::hqp {
 
-/// Satisfied: the level's residual norm is <= Settings::satisfied_tol. BestEffort: its equality rows are
+/// Satisfied: the level's residual norm is <= Settings::satisfied_tol x its scale (Results::level_scale:
+/// |A|_F |x| + |b| over its rows, the violated bounds standing for b; relative, so independent of the
+/// level's units; 0 for a level of zero rows or at x = 0 with b = 0). BestEffort: its equality rows are
 /// minimised in least squares but not met (conflict with higher levels or within the level). Infeasible:
 /// some of its inequality rows stay violated (the violation is minimised). Neither is an error.
 enum class LevelStatus : std::uint8_t { Satisfied, BestEffort, Infeasible };
@@ -23,6 +25,7 @@ const char* to_string(SolveStatus status);
 struct Results {
   Eigen::VectorXd x;               ///< the solution, n
   Eigen::VectorXd level_residual;  ///< per level: sqrt(sum_i w_i (a_i x - b_i)^2 + sum_j dist(c_j x, [l_j, u_j])^2)
+  Eigen::VectorXd level_scale;     ///< per level: |A|_F |x| + |b| (rows scaled as in level_residual)
   std::vector<LevelStatus> level_status;
   Eigen::VectorXd level_damping;     ///< damping factor used on each level's step
   Eigen::VectorXi level_iterations;  ///< active-set iterations / proxqp iterations / recomputations

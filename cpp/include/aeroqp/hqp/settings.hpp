@@ -69,7 +69,7 @@ struct Settings {
   Eigen::VectorXd metric;
   double feasibility_tol = 1e-9;  ///< primal tolerance on constraints, relative to the row norm
   double slack_tol = 1e-7;        ///< a level's inequality row with violation above this is frozen at its value
-  double satisfied_tol = 1e-6;    ///< a level whose residual norm is <= this is Satisfied
+  double satisfied_tol = 1e-6;    ///< a level whose residual norm is <= this x its scale is Satisfied (relative)
   int max_iterations = 0;         ///< active-set iterations per level (0: automatic, 5 (n + rows) + 20)
   bool minimize_norm = true;      ///< resolve the freedom left after the last level with min |x|_W
   bool warm_start = true;         ///< reuse the previous cycle's active set (ActiveSet) or iterate (Cascade)

@@ -1,0 +1,97 @@
+"""Regressions of the HQP fuzz campaigns (bench/fuzz, tests/robustness): each test names what was found."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import aeroqp as aq
+
+BIG = np.finfo(float).max
+
+
+def _hierarchy(scale: float, backend: str) -> aq.HQP:
+    """Two equality levels (the second conflicts with the first) and a box, every row of size ``scale``."""
+    rng = np.random.default_rng(0)
+    h = aq.HQP(3, backend=backend)
+    A, B = scale * rng.standard_normal((2, 3)), scale * rng.standard_normal((2, 3))
+    h.add_level([aq.Equality(A, A @ [1.0, 2.0, 3.0])])
+    h.add_level([aq.Equality(B, B @ [3.0, 2.0, 1.0])])
+    h.add_level([aq.Inequality(scale * np.eye(3), -10.0 * scale, 10.0 * scale)])
+    return h
+
+
+@pytest.mark.parametrize("backend", ["active_set", "cascade"])
+@pytest.mark.parametrize("scale", [1e-8, 1e-6, 1e-4, 1.0, 1e4, 1e8])
+def test_status_and_solution_do_not_depend_on_the_scale(backend, scale):
+    """Found: satisfied_tol was absolute (a 1e-8-scale level left entirely unmet was "satisfied", a 1e8-scale
+    one met to round-off was "best_effort"), and the cascade returned x = 0 below scale ~1e-4 (proxqp's
+    absolute tolerances met at once) and hit max_iterations above 1e4. Now the status is decided on
+    residual / level_scales and the cascade scales each level before proxqp: same x, status and relative
+    residuals at every scale."""
+    h = _hierarchy(scale, backend)
+    x = h.solve()
+    reference = _hierarchy(1.0, "active_set")
+    np.testing.assert_allclose(x, reference.solve(), rtol=1e-6)
+    assert h.results.status == "solved"
+    assert list(h.results.level_status) == ["satisfied", "best_effort", "satisfied"]
+    relative = np.asarray(h.results.level_residuals) / np.asarray(h.results.level_scales)
+    np.testing.assert_allclose(relative[1], 0.0383853345, rtol=1e-6)
+    assert relative[0] <= 1e-9
+
+
+def test_unmet_tiny_level_is_not_satisfied():
+    """A level of scale 1e-9 whose target is missed by all of its size is best effort, not satisfied."""
+    h = aq.HQP(1)
+    h.add_level([aq.Equality([[1e-9]], [1e-9])])
+    h.add_level([aq.Equality([[1e-9]], [2e-9])])
+    h.solve()
+    assert list(h.results.level_status) == ["satisfied", "best_effort"]
+
+
+@pytest.mark.parametrize("backend", ["active_set", "cascade", "recursion", "nsb", "activation"])
+def test_overflowing_rows_give_no_nan_residual(backend):
+    """Found by the hqp fuzz target: rows near DBL_MAX (times a weight's sqrt, or times a huge x) gave
+    inf - inf = NaN in level_residuals, and the NaN level was reported "satisfied". The residual is now
+    computed on scaled rows (+inf only when the true value overflows) and such a level is never met."""
+    h = aq.HQP(2, backend=backend)
+    h.add_level([aq.Equality(np.array([[BIG, -BIG], [BIG, 0.5 * BIG]]), [-5.0, 1.0], weight=[4.0, 4.0])])
+    h.add_level([aq.Equality(np.eye(2), [1.0, 2.0])])
+    h.solve()
+    residuals = np.asarray(h.results.level_residuals)
+    assert not np.isnan(residuals).any(), residuals
+    assert h.results.level_status[0] != "satisfied" or residuals[0] == 0.0
+
+
+def test_huge_x_times_cancelling_rows_gives_the_true_residual():
+    """x ~ 1e300 against rows (1, -1): the plain dot product overflows to inf - inf; the scaled one gives
+    the exact residual."""
+    h = aq.HQP(2)
+    h.add_level([aq.Equality(np.eye(2), [1e300, 1e300])])
+    h.add_level([aq.Equality(np.array([[1e10, -1e10]]), [3.0])])
+    np.testing.assert_allclose(h.solve(), [1e300, 1e300])
+    np.testing.assert_allclose(h.results.level_residuals, [0.0, 3.0])
+
+
+@pytest.mark.parametrize(
+    ("lower", "upper"), [([0.0, -1.0], [0.0, 1.0]), ([0.0, 0.0], [2.0, 2.0]), ([-0.2, -0.2], [0.0, 0.0])]
+)
+def test_activation_keeps_x_within_the_variable_bounds(lower, upper):
+    """Found (seed 002 eq 17-18, activation backend): with little room left (bounds [0, 0]) the active
+    row's recovery target K (room - delta) = -0.1 pushed x past its other bound; the target is now kept
+    inside the row's bounds."""
+    h = aq.HQP(2, backend="activation", lower=lower, upper=upper)
+    h.add_level([aq.Equality(np.array([[1.0, 1.0]]), [0.5])])
+    x = h.solve()
+    assert np.all(x >= np.asarray(lower) - 1e-12) and np.all(x <= np.asarray(upper) + 1e-12), x
+
+
+def test_activation_inequality_row_stays_within_its_bounds():
+    """The same for an inequality level: 0 <= x <= 2 at 100 Hz has a room of 0.02 < alpha, the row activates
+    and must not be driven to x = -0.08."""
+    h = aq.HQP(1, backend="activation")
+    h.add_level([aq.Inequality([[1.0]], [0.0], [2.0])])
+    h.add_level([aq.Equality([[1.0]], [0.5])])
+    x = h.solve()
+    assert 0.0 <= x[0] <= 2.0
+    assert h.results.level_status[0] == "satisfied"
