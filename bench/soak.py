@@ -4,16 +4,21 @@ A closed kinematic loop at 100 Hz on the seed 002 robot (8 actuated DOF: surge, 
 4-DOF arm; roll and pitch passive, driven by a slow sea-state oscillation that the solver compensates,
 seed 000 eq 12): a strict hierarchy of the arm joint limits (inequalities, level 0), the vehicle yaw
 (level 1), the 6-D end-effector configuration tracking a moving target (level 2) and an arm posture
-(level 3), with arm and vehicle velocity limits as variable bounds. The fastest public path: the C++ tasks
-(aeroqp.tasks) update from the C++ kinematics, their rows go into aq.HQP in place, one solve per step.
+(level 3), with arm and vehicle velocity limits as variable bounds. The fastest public path: one
+aq.ControlStep call per cycle (kinematics, the C++ tasks of aeroqp.tasks and the strict HQP solve in C++,
+GIL released, allocation-free).
 
 The target sweeps a circle partly outside the arm's reach, so the end-effector level is often best effort
 and the joint limits are active: the inequality machinery works all along.
 
 Checked: no NaN, no growth of the resident memory, joint limits and velocity bounds satisfied with a
 violation that does not drift from the first window to the last; reported: the distribution (median,
-p99, p99.9, max) of the solve time (wall clock, and the thread's CPU time, which leaves out the preemptions of
-a shared machine) and of the whole step, with the target p99.9 <= 3 x median solve time.
+p99, p99.9, max) of the control-step time (wall clock, and the thread's CPU time), with the target
+p99.9 <= 3 x median. To tell where the tail comes from, every step also records its active-set iterations,
+the involuntary context switches of the thread during the call (getrusage: the OS preempted it), Python
+garbage collections, and the time of a fixed-cost reference call made right after it: a second, identical
+ControlStep solving the same configuration every cycle (same code, same size, same iterations each time),
+so the spread of its time is the machine's, not the solver's.
 
     python bench/soak.py --steps 1000000 --json out/soak.json
 """
@@ -24,6 +29,8 @@ import argparse
 import gc
 import json
 import math
+import os
+import resource
 import sys
 import time
 from pathlib import Path
@@ -44,7 +51,7 @@ WINDOW = 10_000  # steps per statistics window
 
 
 class Controller:
-    """The hierarchy and the closed loop state; ``step()`` runs one 100 Hz cycle."""
+    """The hierarchy (an aq.ControlStep) and the closed loop state; ``step()`` runs one 100 Hz cycle."""
 
     def __init__(self) -> None:
         self.robot = models.load("girona500")
@@ -53,29 +60,24 @@ class Controller:
         self.passive = r.unactuated_indices
         self.zeta = np.zeros(r.n_dof)
         self.zeta[6:] = 0.5 * (r.lower + r.upper)
-        r.update(self.zeta)
-        self.limits = tasks.JointLimits(r, *ARM_LIMIT_MARGINS, GAINS["limits"])
-        self.yaw = tasks.VehicleYaw(r, GAINS["yaw"])
-        self.ee = tasks.EndEffectorConfiguration(r, "ee", GAINS["ee"])
-        self.posture = tasks.ArmPosture(r, GAINS["posture"])
-        self.posture.set_reference(self.zeta[6:].copy())
+        self.vmax = np.r_[VEHICLE_SPEED, r.velocity_limit]
         self.T_start = r.ee_pose(self.zeta)
-        self.task_list = (self.limits, self.yaw, self.ee, self.posture)
-        for t in self.task_list:
-            t.update(r.core_data)
-        n, n_full = len(self.actuated), r.n_dof
-        vmax = np.r_[VEHICLE_SPEED, r.velocity_limit]
-        self.hqp = aq.HQP(n, n_full=n_full, actuated=list(self.actuated), lower=-vmax, upper=vmax)
-        self.rows = [
-            aq.Inequality(self.limits.jacobian, self.limits.velocity_lower, self.limits.velocity_upper),
-            aq.Equality(self.yaw.jacobian, self.yaw.target_velocity),
-            aq.Equality(self.ee.jacobian, self.ee.target_velocity),
-            aq.Equality(self.posture.jacobian, self.posture.target_velocity),
-        ]
-        for row in self.rows:
-            self.hqp.add_level([row])
-        self.vmax = vmax
+        self.limits, self.ee, self.control = self._control_step()
         self.t = 0.0
+
+    def _control_step(self) -> tuple[tasks.JointLimits, tasks.EndEffectorConfiguration, aq.ControlStep]:
+        """A fresh ControlStep of the hierarchy (the velocity limits as hard variable bounds)."""
+        r = self.robot
+        limits = tasks.JointLimits(r, *ARM_LIMIT_MARGINS, GAINS["limits"])
+        yaw = tasks.VehicleYaw(r, GAINS["yaw"])
+        ee = tasks.EndEffectorConfiguration(r, "ee", GAINS["ee"])
+        posture = tasks.ArmPosture(r, GAINS["posture"])
+        n = len(self.actuated)
+        bounds = aq.Limits(q_min=np.full(n, -np.inf), q_max=np.full(n, np.inf), v_max=self.vmax)
+        control = aq.ControlStep(r, [[limits], [yaw], [ee], [posture]], bounds=bounds)
+        control.set_reference(posture, self.zeta[6:].copy())
+        control.set_pose_target(ee, self.T_start)
+        return limits, ee, control
 
     def target(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """T_world_desired and its twist: the start pose moved on a horizontal circle."""
@@ -96,27 +98,32 @@ class Controller:
         return angles, rates
 
     def step(self) -> tuple[np.ndarray, int, int]:
-        """One cycle; returns (x, solve wall time in ns, solve thread CPU time in ns)."""
-        r = self.robot
-        r.update(self.zeta)
-        data = r.core_data
-        self.ee.set_target(*self.target(self.t))
-        for t in self.task_list:
-            t.update(data)
-        lim, yaw, ee, post = self.rows
-        lim.update(C=self.limits.jacobian, lower=self.limits.velocity_lower, upper=self.limits.velocity_upper)
-        yaw.update(A=self.yaw.jacobian, b=self.yaw.target_velocity)
-        ee.update(A=self.ee.jacobian, b=self.ee.target_velocity)
-        post.update(A=self.posture.jacobian, b=self.posture.target_velocity)
-        angles, rates = self.passive_motion(self.t)
-        self.hqp.set_unactuated_velocity(rates)
+        """One cycle; returns (x, control-step wall time in ns, its thread CPU time in ns)."""
+        self.control.set_pose_target(self.ee, *self.target(self.t))
+        rates = self.passive_motion(self.t)[1]
         start, cpu = time.perf_counter_ns(), time.thread_time_ns()
-        x = self.hqp.solve()
-        solve_ns, solve_cpu_ns = time.perf_counter_ns() - start, time.thread_time_ns() - cpu
+        x = self.control.step(self.zeta, rates)
+        step_ns, step_cpu_ns = time.perf_counter_ns() - start, time.thread_time_ns() - cpu
         self.zeta[self.actuated] += DT * x
         self.zeta[self.passive] = self.passive_motion(self.t + DT)[0]
         self.t += DT
-        return x, solve_ns, solve_cpu_ns
+        return x, step_ns, step_cpu_ns
+
+
+class Reference:
+    """The fixed-cost reference: an identical ControlStep solving one configuration again every cycle."""
+
+    def __init__(self, controller: Controller) -> None:
+        self.zeta = controller.zeta.copy()
+        self.rates = controller.passive_motion(0.0)[1]
+        self.control = controller._control_step()[2]
+        for _ in range(10):  # settle the warm start: the same active set and iterations every call
+            self.control.step(self.zeta, self.rates)
+
+    def call(self) -> tuple[int, int]:
+        start, cpu = time.perf_counter_ns(), time.thread_time_ns()
+        self.control.step(self.zeta, self.rates)
+        return time.perf_counter_ns() - start, time.thread_time_ns() - cpu
 
 
 def rss_mb() -> float:
@@ -137,25 +144,40 @@ def percentiles(ns: np.ndarray) -> dict[str, float]:
     }
 
 
+def _tail(ns: np.ndarray, median: float) -> np.ndarray:
+    """Mask of the tail steps: slower than 3 x the median (the target's bound)."""
+    return ns > 3.0 * median
+
+
 def run(steps: int, warmup: int = 2000) -> dict:
     """Runs the soak; returns the report (see the module docstring)."""
     c = Controller()
     for _ in range(warmup):
         c.step()
+    ref = Reference(c)
     gc.collect()
+    collections = [0]
+    gc.callbacks.append(lambda phase, info: collections.__setitem__(0, collections[0] + (phase == "start")))
     # Filled now (np.empty / np.zeros pages become resident only when first written, which would show as
     # RSS growth of the controller over the run).
-    solve_ns, solve_cpu_ns, step_ns = (np.full(steps, -1, dtype=np.int64) for _ in range(3))
+    step_ns, step_cpu_ns, ref_ns, ref_cpu_ns = (np.full(steps, -1, dtype=np.int64) for _ in range(4))
+    iterations, preempted, ref_preempted, gc_steps = (np.full(steps, -1, dtype=np.int32) for _ in range(4))
     windows = []
     window = {"limit_violation": 0.0, "bound_violation": 0.0, "ee_error": 0.0, "best_effort": 0, "active": 0}
     nan_steps = 0
     rss = [rss_mb()]
     lo, up = c.robot.lower, c.robot.upper
+    thread = resource.RUSAGE_THREAD
     start_all = time.perf_counter()
     for k in range(steps):
-        t0 = time.perf_counter_ns()
-        x, solve_ns[k], solve_cpu_ns[k] = c.step()
-        step_ns[k] = time.perf_counter_ns() - t0
+        gc_before, switches = collections[0], resource.getrusage(thread).ru_nivcsw
+        x, step_ns[k], step_cpu_ns[k] = c.step()
+        switches_mid = resource.getrusage(thread).ru_nivcsw
+        ref_ns[k], ref_cpu_ns[k] = ref.call()
+        ref_preempted[k] = resource.getrusage(thread).ru_nivcsw - switches_mid
+        preempted[k] = switches_mid - switches
+        results = c.control.results
+        iterations[k] = results.iterations
         if not np.isfinite(x).all() or not np.isfinite(c.zeta).all():
             nan_steps += 1
             break
@@ -163,27 +185,64 @@ def run(steps: int, warmup: int = 2000) -> dict:
         window["limit_violation"] = max(window["limit_violation"], float(np.max(np.r_[lo - q, q - up])))
         window["bound_violation"] = max(window["bound_violation"], float(np.max(np.abs(x) - c.vmax)))
         window["ee_error"] = max(window["ee_error"], float(np.linalg.norm(c.ee.error[:3])))
-        results = c.hqp.results
         window["best_effort"] += results.level_status[2] != "satisfied"
         window["active"] += bool(np.any(results.active) or np.any(results.bound_active))
+        gc_steps[k] = collections[0] - gc_before
         if (k + 1) % WINDOW == 0 or k + 1 == steps:
             windows.append(window)
             window = {"limit_violation": 0.0, "bound_violation": 0.0, "ee_error": 0.0, "best_effort": 0, "active": 0}
             rss.append(rss_mb())
     wall = time.perf_counter() - start_all
     done = len(windows) * WINDOW if nan_steps == 0 else k
-    solve = percentiles(solve_ns[:done])
+    step_ns, step_cpu_ns, ref_ns, ref_cpu_ns = (a[:done] for a in (step_ns, step_cpu_ns, ref_ns, ref_cpu_ns))
+    counts = (iterations, preempted, ref_preempted, gc_steps)
+    iterations, preempted, ref_preempted, gc_steps = (a[:done] for a in counts)
+    solve = percentiles(step_ns)
+    reference = percentiles(ref_ns)
+    quiet = preempted == 0
+    tail = _tail(step_ns, solve["median_us"] * 1e3)
+    ref_tail = _tail(ref_ns, reference["median_us"] * 1e3)
+    typical_iterations = int(np.median(iterations))
     first, last = windows[0], windows[-1]
     second_half = rss[len(rss) // 2 :]
     report = {
         "steps": done,
         "warmup_steps": warmup,
         "wall_seconds": round(wall, 1),
+        "load_average": list(os.getloadavg()),
         "nan_steps": nan_steps,
         "solve": solve,
-        "solve_thread_cpu": percentiles(solve_cpu_ns[:done]),
-        "step": percentiles(step_ns[:done]),
+        "solve_thread_cpu": percentiles(step_cpu_ns),
+        "solve_not_preempted": percentiles(step_ns[quiet]) if quiet.any() else {},
+        "reference_fixed_cost": reference,
+        "reference_fixed_cost_thread_cpu": percentiles(ref_cpu_ns),
         "timing_target": {"p99_9_over_median": solve["p99_9_us"] / solve["median_us"], "limit": 3.0},
+        "tail": {
+            "definition": "steps slower than 3 x the median step time",
+            "steps": int(tail.sum()),
+            "fraction": float(tail.mean()),
+            "preempted_fraction_of_tail": float((preempted[tail] > 0).mean()) if tail.any() else 0.0,
+            "preempted_fraction_all_steps": float((preempted > 0).mean()),
+            "more_iterations_than_median_fraction_of_tail": (
+                float((iterations[tail] > typical_iterations).mean()) if tail.any() else 0.0
+            ),
+            "gc_fraction_of_tail": float((gc_steps[tail] > 0).mean()) if tail.any() else 0.0,
+            "reference_tail_fraction": float(ref_tail.mean()),
+            "reference_preempted_fraction_of_its_tail": (
+                float((ref_preempted[ref_tail] > 0).mean()) if ref_tail.any() else 0.0
+            ),
+            "reference_p99_9_over_median": reference["p99_9_us"] / reference["median_us"],
+        },
+        "iterations": {
+            "median": typical_iterations,
+            "p99": float(np.percentile(iterations, 99)),
+            "p99_9": float(np.percentile(iterations, 99.9)),
+            "max": int(iterations.max()),
+            "step_time_median_us_by_iterations": {
+                int(i): float(np.median(step_ns[iterations == i]) / 1e3) for i in np.unique(iterations)
+            },
+        },
+        "gc_collections": int(gc_steps.sum()),
         "rss_mb": {
             "start": rss[0],
             "end": rss[-1],
@@ -207,6 +266,9 @@ def run(steps: int, warmup: int = 2000) -> dict:
     }
     cpu = report["solve_thread_cpu"]
     report["timing_target"]["p99_9_over_median_thread_cpu"] = cpu["p99_9_us"] / cpu["median_us"]
+    if quiet.any():
+        q = report["solve_not_preempted"]
+        report["timing_target"]["p99_9_over_median_not_preempted"] = q["p99_9_us"] / q["median_us"]
     report["timing_target"]["met"] = report["timing_target"]["p99_9_over_median"] <= 3.0
     report["passed"] = bool(
         nan_steps == 0

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "aeroqp/linalg/hysteresis.hpp"
 #include "internal.hpp"
 
 namespace aeroqp::hqp::detail {
@@ -136,16 +137,7 @@ SolveStatus solve_activation(const Settings& s, Workspace& w, Results& res) {
   // seed 002 eq 18: hysteretic activation on the room left before each limit (room = bound * dt).
   for (Index i = 0; i < mc; ++i) {
     std::int8_t& a = rc.act[static_cast<std::size_t>(i)];
-    const double room_up = w.up[i] * as.dt, room_lo = -w.lo[i] * as.dt;
-    if (a == 0) {
-      if (room_up <= as.alpha) {
-        a = 1;
-      } else if (room_lo <= as.alpha) {
-        a = -1;
-      }
-    } else if ((a > 0 && room_up >= as.delta) || (a < 0 && room_lo >= as.delta)) {
-      a = 0;
-    }
+    a = static_cast<std::int8_t>(linalg::hysteresis_activation(a, w.up[i] * as.dt, -w.lo[i] * as.dt, as.alpha, as.delta));
   }
   gather_equalities(w);
   int recomputations = 0;

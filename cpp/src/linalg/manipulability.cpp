@@ -6,12 +6,6 @@
 
 namespace aeroqp::linalg {
 
-double manipulability(const Eigen::Ref<const Eigen::VectorXd>& singular_values, Index rows, Index cols) {
-  // seed 002 eq 21: m = sqrt(det(J J^T)); det(J J^T) = prod sigma_i^2 over the rows singular values.
-  if (rows > cols) return 0.0;
-  return singular_values.head(rows).prod();
-}
-
 Manipulability::Manipulability(Index rows, Index cols)
     : svd_(rows, cols, 0), copy_(Eigen::MatrixXd::Zero(rows, cols)) {
   if (rows < 1 || cols < 1) {

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "aeroqp/errors.hpp"
+#include "aeroqp/linalg/hysteresis.hpp"
 
 namespace aeroqp::tasks {
 
@@ -41,17 +42,9 @@ void JointLimits::compute(const Data& data) {
     const double q = data.zeta[kinematics::kVehicleDof + i];
     const double q_max = model_.upper()[i], q_min = model_.lower()[i];
     value_[i] = q;
-    // seed 002 eq 18 (upper side; the lower side mirrors it): activate when q >= q_max - alpha, release when
-    // q <= q_max - delta.
+    // seed 002 eq 18 on the room left before each joint limit.
     int& a = activation_[i];
-    if (a == 0) {
-      if (q >= q_max - alpha_) a = 1;
-      else if (q <= q_min + alpha_) a = -1;
-    } else if (a == 1 && q <= q_max - delta_) {
-      a = 0;
-    } else if (a == -1 && q >= q_min + delta_) {
-      a = 0;
-    }
+    a = linalg::hysteresis_activation(a, q_max - q, q - q_min, alpha_, delta_);
     // seed 002 eq 17: sigma_tilde = q_max - delta - q on an active row, sigma_dot_d = 0.
     error_[i] = a == 1 ? upper_[i] - q : a == -1 ? lower_[i] - q : 0.0;
   }

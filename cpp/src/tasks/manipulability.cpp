@@ -5,6 +5,7 @@
 
 #include "aeroqp/errors.hpp"
 #include "aeroqp/kinematics/kinematics.hpp"
+#include "aeroqp/linalg/manipulability.hpp"
 
 namespace aeroqp::tasks {
 
@@ -36,7 +37,7 @@ void Manipulability::compute(const Data& data) {
 template <int M>
 void Manipulability::compute_rows(Eigen::LLT<Eigen::Matrix<double, M, M>>& llt) {
   const auto J_c = J_c_.topRows<M>();
-  // seed 002 eq 21: m = sqrt(det(J J^T)) = prod(diag(L)) with J J^T = L L^T.
+  // seed 002 eq 21 (linalg::manipulability) on the Cholesky factor of J J^T = L L^T: m = prod(diag(L)).
   // lazyProduct: coefficient-wise products, faster than the GEMM kernel at these small sizes.
   const Eigen::Matrix<double, M, M> A = J_c.lazyProduct(J_c.transpose());
   llt.compute(A);
@@ -44,7 +45,7 @@ void Manipulability::compute_rows(Eigen::LLT<Eigen::Matrix<double, M, M>>& llt) 
   bool regular = false;
   if (llt.info() == Eigen::Success) {
     const auto L_diag = llt.matrixLLT().diagonal();
-    mom = L_diag.prod();
+    mom = linalg::manipulability(L_diag, M, J_c.cols());
     regular = L_diag.minCoeff() > kSingularRatio * L_diag.maxCoeff();
   }
   value_[0] = mom;

@@ -7,9 +7,14 @@ namespace aeroqp::linalg {
 
 using Eigen::Index;
 
-/// seed 002 eq 21 from the singular values of a rows x cols J: sqrt(det(J J^T)) = prod(sigma_i) when
-/// rows <= cols, and 0 when rows > cols (J J^T is then singular).
-double manipulability(const Eigen::Ref<const Eigen::VectorXd>& singular_values, Index rows, Index cols);
+/// seed 002 eq 21: m = sqrt(det(J J^T)) of a rows x cols J from the diagonal d of a triangular or diagonal
+/// square root of J J^T: the singular values of J (SVD) or diag(L) with J J^T = L L^T (Cholesky); then
+/// det(J J^T) = prod d_i^2 and m = prod(d_i) when rows <= cols, 0 when rows > cols (J J^T is singular).
+template <typename Diagonal>
+double manipulability(const Eigen::MatrixBase<Diagonal>& d, Index rows, Index cols) {
+  if (rows > cols) return 0.0;
+  return d.head(rows).prod();
+}
 
 /// Preallocated evaluator of seed 002 eq 21 for rows x cols Jacobians (singular values only).
 class Manipulability {
