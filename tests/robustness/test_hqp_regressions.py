@@ -95,3 +95,18 @@ def test_activation_inequality_row_stays_within_its_bounds():
     x = h.solve()
     assert 0.0 <= x[0] <= 2.0
     assert h.results.level_status[0] == "satisfied"
+
+
+def test_unconverged_cascade_stays_within_the_variable_bounds():
+    """Found by `make fuzz` (hqp target): when proxqp hit its iteration cap (here an unreachable upper bound
+    of -1.1e307 on a row of size 1e-9) the cascade returned its unconverged iterate, x ~ (600, -1300) outside
+    bounds of +-2.6; it now keeps the last feasible point and reports max_iterations."""
+    A = np.array([[40220282.484725125, 19915510.465374008], [-87176019.13623127, -43166154.342566244]])
+    C = np.array([[2.6427404487449318e-11, 1.3476816091616709e-10], [3.4350791715864289e-10, 1.751739573123759e-09]])
+    bound = np.array([2.5741538393852035, 2.7061371466498754])
+    h = aq.HQP(2, backend="cascade", lower=-bound, upper=bound)
+    h.add_level([aq.Equality(A, [0.738724789194805, 3.0510998768595634], weight=[3.5, 4.7]),
+                 aq.Inequality(C, [-1.4700145620400563e308, -np.inf], [2.769575731095168, -1.103217301602804e307])])
+    x = h.solve()
+    assert np.all(np.abs(x) <= bound), x
+    assert h.results.level_status[0] == "infeasible"

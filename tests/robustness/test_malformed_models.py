@@ -13,6 +13,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from robust_strategies import PROFILE, assert_finite
 
+import aeroqp as aq
 from aeroqp import VehicleManipulator, models
 from aeroqp.errors import (
     AeroqpError,
@@ -375,3 +376,11 @@ def test_dh_limits_that_leave_no_position():
         VehicleManipulator.from_dh(dh, lower=[0.0, -np.inf], upper=[1.0, -np.inf])
     robot = VehicleManipulator.from_dh(dh, lower=[-np.inf, 0.5], upper=[np.inf, 0.5])  # unbounded; locked
     np.testing.assert_array_equal(robot.lower, [-np.inf, 0.5])
+
+
+def test_task_of_another_model_is_refused():
+    """A task built on another robot model than the control step's: ModelError naming the task (its Jacobian
+    columns would silently refer to another model's DOF)."""
+    robot, other = models.load("girona500"), models.load("girona500")
+    with pytest.raises(ModelError, match="vehicle_yaw.*another kinematics model"):
+        aq.ControlStep(robot, [[aq.tasks.VehicleYaw(other, 1.0)]])

@@ -158,7 +158,9 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
     } else if (st != pq::QPSolverOutput::PROXQP_SOLVED) {
       status = SolveStatus::NumericalFailure;
     }
-    if (L.qp.results.x.head(n).allFinite()) w.y = L.qp.results.x.head(n);
+    // Only a converged level moves y: an unconverged proxqp iterate may leave the variable bounds and the
+    // higher levels' rows (found by the fuzz campaign), so y stays the last feasible point (status reported).
+    if (st == pq::QPSolverOutput::PROXQP_SOLVED && L.qp.results.x.head(n).allFinite()) w.y = L.qp.results.x.head(n);
     // Freeze this level's inequality rows whose optimal slack is non-zero.
     for (Index i = 0; i < mi; ++i) {
       const Index r = e.in_begin + i;
