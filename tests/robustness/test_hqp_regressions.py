@@ -110,3 +110,15 @@ def test_unconverged_cascade_stays_within_the_variable_bounds():
     x = h.solve()
     assert np.all(np.abs(x) <= bound), x
     assert h.results.level_status[0] == "infeasible"
+
+
+def test_cascade_skips_overflowed_levels_at_once():
+    """Found by `make fuzz` (slow calls): a target near DBL_MAX times a weight's sqrt overflows to Inf at
+    assembly and proxqp ran to its iteration cap (~0.5 s per solve); the level is now skipped and reported."""
+    h = aq.HQP(2, backend="cascade")
+    h.add_level([aq.Equality([[1.0, 2.0]], [1.6881579810147759e308], weight=[4.0])])
+    h.add_level([aq.Equality(np.eye(2), [2.0, -1.0])])  # (in the null space of level 0's row)
+    x = h.solve()
+    assert np.isfinite(x).all() and h.results.status == "numerical_failure"
+    assert h.results.level_iterations[0] == 0
+    np.testing.assert_allclose(x, [2.0, -1.0], atol=1e-8)

@@ -145,6 +145,16 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
     L.qp.settings.eps_dual_inf = 1e-30;
     L.qp.settings.initial_guess = s.warm_start ? pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT
                                                : pq::InitialGuessStatus::NO_INITIAL_GUESS;
+    // Data that overflowed at assembly (e.g. a target near DBL_MAX times a weight's sqrt): proxqp would
+    // spin to its iteration cap on Inf / NaN; the level is skipped (y unchanged) and reported.
+    if (!L.H.allFinite() || !L.g.allFinite() || !L.A.allFinite() || !L.b.allFinite() || !L.C.allFinite()) {
+      status = SolveStatus::NumericalFailure;
+      if (e.source >= 0) {
+        res.level_iterations[e.source] = 0;
+        res.level_damping[e.source] = lambda;
+      }
+      continue;
+    }
     if (!L.initialized) {
       L.qp.init(L.H, L.g, L.A, L.b, L.C, L.l, L.u);
       L.initialized = true;
