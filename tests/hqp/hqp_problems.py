@@ -1,5 +1,6 @@
 """Seeded random hierarchies for the solver tests: generic, rank-deficient, conflicting, infeasible and
-degenerate levels, with and without variable bounds."""
+degenerate levels (KINDS), and robot-like "selection" rows (joint limits and a posture task on the same
+variables), with and without variable bounds."""
 
 from __future__ import annotations
 
@@ -70,6 +71,19 @@ def random_hierarchy(seed: int, kind: str, bounds: bool):
             f = np.concatenate([levels[1].f, levels[1].f[:1] + 0.5])
             w = None if levels[1].weight is None else np.concatenate([levels[1].weight, [1.0]])
             levels[1] = Level(E, f, levels[1].C, levels[1].lower, levels[1].upper, w)
+    if kind == "selection":
+        # Narrow limits on a subset of the variables (rows of the identity) on top, a posture task on the same
+        # variables (in another order, targets mostly beyond the limits) below a dense level: the limits the
+        # posture presses on are active when the posture level is frozen.
+        sel = rng.permutation(n)[: int(rng.integers(1, n))]
+        half = rng.uniform(0.02, 0.2, sel.size)
+        center = rng.uniform(-0.05, 0.05, sel.size)  # inside the variable bounds (|bound| >= 0.3)
+        none = np.zeros((0, n)), np.zeros(0)
+        levels.insert(0, Level(*none, np.eye(n)[sel], center - half, center + half))
+        posture = np.eye(n)[rng.permutation(sel)]
+        weight = rng.uniform(0.5, 2.0, sel.size) if rng.random() < 0.5 else None
+        at = int(rng.integers(2, len(levels) + 1))
+        levels.insert(at, Level(posture, rng.standard_normal(sel.size), *none, np.zeros(0), weight=weight))
     lb = ub = None
     if bounds:
         lb = -rng.uniform(0.3, 1.5, n)

@@ -1,6 +1,6 @@
 """Both QP backends against an independent level-by-level reference (Clarabel through qpsolvers, null
 spaces by numpy SVD), on seeded random hierarchies with rank-deficient, conflicting, infeasible and
-degenerate levels, with and without variable bounds."""
+degenerate levels, with and without variable bounds; on selection rows, the two backends against each other."""
 
 from __future__ import annotations
 
@@ -39,6 +39,24 @@ def test_per_level_optimal_values_match_reference(kind: str) -> None:
                 # The minimum-norm choice makes the lexicographic solution unique.
                 np.testing.assert_allclose(x, ref.x, atol=1e-6, err_msg=f"{kind} seed {seed}")
                 assert h.results.status == "solved"
+
+
+def test_selection_rows_backends_agree() -> None:
+    # Joint limits and a posture task on the same variables: the active set freezes the posture level
+    # through the working set's factorization. Checked against the proxqp cascade, not the level-by-level
+    # reference: on seeds 10, 75, 81, 209 and 263 that reference ends lexicographically worse than both
+    # backends (which agree), and on seeds 66 and 104 its QP reports primal infeasibility.
+    for seed in SEEDS:
+        n, levels, lb, ub = random_hierarchy(seed, "selection", bounds=seed % 2 == 0)
+        values = {}
+        for backend in ("active_set", "cascade"):
+            h = build(n, levels, lb, ub, backend=backend)
+            x = h.solve()
+            values[backend] = np.array([level_value(L, x) for L in levels])
+            if lb is not None:
+                assert np.all(x >= lb - 1e-8) and np.all(x <= ub + 1e-8), f"{backend} seed {seed}"
+        np.testing.assert_allclose(values["active_set"], values["cascade"], rtol=TOL_CASCADE, atol=TOL_CASCADE,
+                                   err_msg=f"selection seed {seed}")
 
 
 @pytest.mark.parametrize("kind", KINDS)

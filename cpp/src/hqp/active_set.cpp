@@ -58,6 +58,8 @@ class ActiveSetLevels {
   void rows_times_z(const Eigen::MatrixXd& M, const std::vector<Index>& unit, Index begin, Index rows,
                     Eigen::MatrixXd& out) const;
   void update_null_space(const WorkingSetQr& qr);
+  bool working_set_rows_frozen();
+  void update_null_space_past_working_set();
   int solve_level(int k, SolveStatus& status);
   void finish_level(int k);
   bool tight(Index pos) const;
@@ -85,8 +87,9 @@ class ActiveSetLevels {
   // Current level: rows of E [eb, eb + me), rows of C [ib, ib + mi), objective rows mo.
   Index eb_ = 0, me_ = 0, ib_ = 0, mi_ = 0, mo_ = 0;
   double lambda_ = 0.0;
-  // The last EQP factorized the whole reduced objective (no working set, no damping): its QR is reusable
-  // for the null-space update when the objective rows are exactly the rows frozen by the level.
+  // The last EQP factorized the free part of the reduced objective (no damping; with no working set, the
+  // whole of it), or the working set left no free direction: reusable for the null-space update when the
+  // objective rows are exactly the rows frozen by the level.
   bool objective_qr_reusable_ = false;
   // The objective rows (OZ) must be rebuilt (new level, soft states changed); MT must be rebuilt from OZ.
   bool obj_dirty_ = true, mt_dirty_ = true;
@@ -289,6 +292,47 @@ void ActiveSetLevels::update_null_space(const WorkingSetQr& qr) {
   a_.r = r_new;
 }
 
+bool ActiveSetLevels::working_set_rows_frozen() {
+  // True when every member of the last EQP's working set is a variable bound or a unit row on a variable
+  // that one of the objective rows also selects alone (a joint limit under a posture task): the rows the
+  // level freezes then span the working set's rows.
+  auto unit_of = [this](Index row) { return row >= 0 ? a_.E_unit[static_cast<std::size_t>(row)] : a_.C_unit[static_cast<std::size_t>(~row)]; };
+  for (Index i = 0; i < mo_; ++i) {
+    const Index j = unit_of(a_.obj_rows[static_cast<std::size_t>(i)]);
+    if (j >= 0) a_.frozen_var[static_cast<std::size_t>(j)] = 1;
+  }
+  bool spanned = true;
+  for (Index i = 0; i < a_.qr_w.size() && spanned; ++i) {
+    const Index id = a_.ws[static_cast<std::size_t>(i)];
+    const Index j = id < n_ ? id : a_.C_unit[static_cast<std::size_t>(id - n_)];
+    spanned = j >= 0 && a_.frozen_var[static_cast<std::size_t>(j)];
+  }
+  for (Index i = 0; i < mo_; ++i) {
+    const Index j = unit_of(a_.obj_rows[static_cast<std::size_t>(i)]);
+    if (j >= 0) a_.frozen_var[static_cast<std::size_t>(j)] = 0;
+  }
+  return spanned;
+}
+
+void ActiveSetLevels::update_null_space_past_working_set() {
+  // The frozen rows F span the working set's rows G: null(F Z) lies in null(G Z) = Q_W [0; R^rp], and there
+  // Q_W [0; b] is in null(F Z) iff b is orthogonal to the free part of Q_W^T (F Z)^T, whose pivoted QR the
+  // last EQP computed (qr_m). Z <- Z Q_W [0; last columns of Q_M]: no refactorization of F.
+  const Index r = a_.r, nw = a_.qr_w.size(), rp = r - nw;
+  const Index r_new = rp > 0 ? rp - a_.qr_m.size() : 0;
+  if (r_new == 0) {
+    a_.r = 0;
+    return;
+  }
+  auto B = a_.GT.topLeftCorner(r, r_new);
+  B.topRows(nw).setZero();
+  a_.qr_m.complement_basis(B.bottomRows(rp));
+  a_.qr_w.apply_q_columns(B, 0, nw);
+  a_.Znew.leftCols(r_new).noalias() = a_.Z.leftCols(r) * B;
+  a_.Z.swap(a_.Znew);
+  a_.r = r_new;
+}
+
 void ActiveSetLevels::begin_level(int k) {
   const EffectiveLevel& e = w_.levels[static_cast<std::size_t>(k)];
   eb_ = e.eq_begin;
@@ -455,9 +499,10 @@ void ActiveSetLevels::eqp() {
     }
     u.tail(rp - rho).setZero();
     a_.qr_m.apply_q(u);
-    objective_qr_reusable_ = nw == 0;
+    objective_qr_reusable_ = true;
   } else {
     u.setZero();
+    objective_qr_reusable_ = rp == 0 && lambda_ == 0.0 && mo_ > 0;
   }
   auto dy = a_.dy.head(r);
   dy.head(nw) = z;
@@ -718,10 +763,18 @@ void ActiveSetLevels::finish_level(int k) {
       add_ws(n_ + row, -1);
     }
   }
-  if (r == 0 || mf == 0) return;
+  // No level below: nothing uses the null space any more.
+  if (r == 0 || mf == 0 || k + 1 == static_cast<int>(w_.levels.size())) return;
   // Null-space update Z <- Z B, B an orthonormal basis of the complement of the frozen rows (in Z coords).
+  const bool reuse = objective_qr_reusable_ && objective_is_frozen && mo_ == mf;
+  if (reuse && a_.qr_w.size() > 0) {
+    if (working_set_rows_frozen()) {
+      update_null_space_past_working_set();
+      return;
+    }
+  }
   const WorkingSetQr* qr = &a_.qr_m;
-  if (!(objective_qr_reusable_ && objective_is_frozen && mo_ == mf)) {
+  if (!(reuse && a_.qr_w.size() == 0)) {
     auto F = a_.qr_f.matrix(r, mf);
     if (me_ > 0) F.leftCols(me_) = a_.EZ.topLeftCorner(me_, r).transpose();
     double scale = me_ > 0 ? w_.E_norm.segment(eb_, me_).maxCoeff() : 0.0;
@@ -816,6 +869,7 @@ void setup_active_set(Workspace& w) {
   a.E_unit.assign(static_cast<std::size_t>(w.E.rows()), -1);
   a.C_unit.assign(static_cast<std::size_t>(mc), -1);
   a.gt_norm.setZero(n);
+  a.frozen_var.assign(static_cast<std::size_t>(n), 0);
   a.gt_count = 0;
   a.mt_applied = 0;
   a.qr_m.reserve(n, obj_max);

@@ -16,6 +16,7 @@ void WorkingSetQr::reserve(Index max_rows, Index max_cols) {
   norms_.setZero(cols);
   norms_ref_.setZero(cols);
   perm_.assign(static_cast<std::size_t>(cols), 0);
+  single_.assign(static_cast<std::size_t>(cols), -1);
   rows_ = cols_ = k_ = 0;
 }
 
@@ -32,6 +33,13 @@ void WorkingSetQr::reflect(Index j, double* x) const {
   // x <- (I - tau v v^T) x with v = [1; essential part stored below R(j, j)], acting on entries j..rows-1.
   const double tau = tau_[j];
   if (tau == 0.0) return;
+  const Index p = single_[static_cast<std::size_t>(j)];
+  if (p >= 0) {  // one nonzero: the same arithmetic as below without the products with zeros
+    const double vp = qr_(p, j), s = tau * (x[j] + vp * x[p]);
+    x[j] -= s;
+    x[p] -= s * vp;
+    return;
+  }
   const Index m = rows_ - j - 1;
   const Eigen::Map<const Eigen::VectorXd> v(qr_.col(j).data() + j + 1, m);
   Eigen::Map<Eigen::VectorXd> tail(x + j + 1, m);
@@ -55,7 +63,15 @@ double WorkingSetQr::make_reflector(Index k) {
   double beta = s * std::sqrt(x0s * x0s + tail);
   if (x0 >= 0.0) beta = -beta;
   const double inv = 1.0 / (x0 - beta);
-  for (Index i = k + 1; i < rows_; ++i) x[i] *= inv;
+  Index nonzero = -1, count = 0;
+  for (Index i = k + 1; i < rows_; ++i) {
+    x[i] *= inv;
+    if (x[i] != 0.0) {
+      nonzero = i;
+      ++count;
+    }
+  }
+  single_[static_cast<std::size_t>(k)] = count == 1 ? nonzero : -1;
   tau_[k] = (beta - x0) / beta;
   x[k] = beta;
   return beta;

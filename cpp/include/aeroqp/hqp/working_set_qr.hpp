@@ -63,6 +63,10 @@ class WorkingSetQr {
   Eigen::MatrixXd qr_;  ///< R on and above the diagonal, reflector j's essential part below (j, j)
   Eigen::VectorXd tau_, norms_, norms_ref_;
   std::vector<Eigen::Index> perm_;
+  /// Per reflector: the row of the only nonzero entry of its essential part, or -1. Constraint normals
+  /// that are rows of a selection matrix give such reflectors (variable bounds, joint limits while the
+  /// null space is still a selection of the variables); applying one costs O(1) instead of O(rows).
+  std::vector<Eigen::Index> single_;
   Eigen::Index rows_ = 0, cols_ = 0, k_ = 0;
 };
 

@@ -53,6 +53,7 @@ struct ActiveSetWork {
   /// Per row of E and of C: the column of its only nonzero entry (selection rows of joint-limit and posture
   /// tasks: their product with Z is one row of Z), -1 for a row with several, -2 for a zero row.
   std::vector<Index> E_unit, C_unit;
+  std::vector<std::int8_t> frozen_var;  ///< per variable: selected alone by a row the level freezes (scratch)
   WorkingSetQr qr_m, qr_f;      ///< pivoted QR of the reduced objective / of the rows a level freezes
   linalg::HouseholderQr qr_l;   ///< damped or rank-deficient least squares
   std::vector<Index> ws;            ///< working set: hard constraint ids (< n: bound, >= n: row id - n of C)
