@@ -57,6 +57,7 @@ class ActiveSetLevels {
   void begin_level(int k);
   void rows_times_z(const Eigen::MatrixXd& M, const std::vector<Index>& unit, Index begin, Index rows,
                     Eigen::MatrixXd& out) const;
+  void c_times(Index begin, Index rows, const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
   void update_null_space(const WorkingSetQr& qr);
   bool working_set_rows_frozen();
   void update_null_space_past_working_set();
@@ -253,8 +254,14 @@ void ActiveSetLevels::rows_times_z(const Eigen::MatrixXd& M, const std::vector<I
   const auto Z = a_.Z.leftCols(r);
   bool dense = true;
   for (Index i = 0; i < rows && dense; ++i) dense = unit[static_cast<std::size_t>(begin + i)] == -1;
-  if (dense) {  // coefficient-based product: no packing, the blocks are small
-    out.topLeftCorner(rows, r).noalias() = M.middleRows(begin, rows).lazyProduct(Z);
+  if (dense) {
+    // Small blocks: a coefficient-based product (no packing); larger ones (a 6-D task over 50 variables)
+    // go through the blocked kernel, which is then several times cheaper per multiply-add.
+    if (rows * r * M.cols() < 4096) {
+      out.topLeftCorner(rows, r).noalias() = M.middleRows(begin, rows).lazyProduct(Z);
+    } else {
+      out.topLeftCorner(rows, r).noalias() = M.middleRows(begin, rows) * Z;
+    }
     return;
   }
   for (Index i = 0; i < rows; ++i) {
@@ -267,6 +274,21 @@ void ActiveSetLevels::rows_times_z(const Eigen::MatrixXd& M, const std::vector<I
     } else {
       out.row(i).head(r).noalias() = M.row(row).lazyProduct(Z);
     }
+  }
+}
+
+void ActiveSetLevels::c_times(Index begin, Index rows, const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+  // out[begin, begin + rows) = C v there; a selection row costs one product (joint limits), so the dense
+  // matrix-vector product only runs when most rows are dense.
+  Index dense = 0;
+  for (Index i = begin; i < begin + rows; ++i) dense += a_.C_unit[static_cast<std::size_t>(i)] == -1;
+  if (2 * dense > rows) {
+    out.segment(begin, rows).noalias() = w_.C.middleRows(begin, rows) * v;
+    return;
+  }
+  for (Index i = begin; i < begin + rows; ++i) {
+    const Index j = a_.C_unit[static_cast<std::size_t>(i)];
+    out[i] = j >= 0 ? w_.C(i, j) * v[j] : (j == -2 ? 0.0 : w_.C.row(i).dot(v));
   }
 }
 
@@ -346,7 +368,7 @@ void ActiveSetLevels::begin_level(int k) {
   a_.qr_w.reset(r);
   obj_dirty_ = mt_dirty_ = true;
   // Values of this level's rows (apply_step only keeps the rows of the levels solved so far current).
-  if (mi_ > 0) a_.Cy.segment(ib_, mi_).noalias() = w_.C.middleRows(ib_, mi_) * w_.y;
+  if (mi_ > 0) c_times(ib_, mi_, w_.y, a_.Cy);
   if (r > 0 && me_ > 0) rows_times_z(w_.E, a_.E_unit, eb_, me_, a_.EZ);
   if (r > 0 && mi_ > 0) rows_times_z(w_.C, a_.C_unit, ib_, mi_, a_.CZ);
   lambda_ = 0.0;
@@ -510,7 +532,7 @@ void ActiveSetLevels::eqp() {
   if (nw > 0) a_.qr_w.apply_q(dy);
   a_.d.noalias() = Z * dy;
   const Index rows = ib_ + mi_;
-  if (rows > 0) a_.Cd.head(rows).noalias() = w_.C.topRows(rows) * a_.d;
+  if (rows > 0) c_times(0, rows, a_.d, a_.Cd);
 }
 
 double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, Index skip_soft) const {
@@ -640,7 +662,7 @@ bool ActiveSetLevels::kkt_at_trial() {
   if (!ok) {
     w_.y = a_.y0;
     const Index rows = ib_ + mi_;
-    if (rows > 0) a_.Cy.head(rows).noalias() = w_.C.topRows(rows) * w_.y;
+    if (rows > 0) c_times(0, rows, w_.y, a_.Cy);
   }
   return ok;
 }
@@ -804,9 +826,9 @@ SolveStatus ActiveSetLevels::run(Results& res) {
       }
     }
   }
-  if (w_.C.rows() > 0) a_.Cy.noalias() = w_.C * w_.y;
   find_unit_rows(w_.E, a_.E_unit);
   find_unit_rows(w_.C, a_.C_unit);
+  if (w_.C.rows() > 0) c_times(0, w_.C.rows(), w_.y, a_.Cy);
   SolveStatus status = SolveStatus::Solved;
   res.iterations = 0;
   for (std::size_t k = 0; k < w_.levels.size(); ++k) {
