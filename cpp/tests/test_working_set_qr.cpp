@@ -105,10 +105,31 @@ void pivoted(double scale) {
   for (Index j = 0; j < 3; ++j) CHECK(std::abs(AP(j, j) - qr.r(j, j) / scale) <= 1e-12 * A1.norm());
 }
 
+void compact_wy() {
+  // I - V T V^T is the product of the reflectors, for column-updated (one nonzero reflectors included) and
+  // pivoted factorizations.
+  MatrixXd A = random_matrix(40, 6, 7);
+  A.col(2) = MatrixXd::Identity(40, 40).col(11);
+  WorkingSetQr qr;
+  qr.reserve(40, 6);
+  qr.reset(40);
+  for (Index j = 0; j < 6; ++j) CHECK(qr.append(A.col(j), 1e-12));
+  for (int pass = 0; pass < 2; ++pass) {
+    const Index k = qr.size();
+    MatrixXd V(40, k), T(k, k), Q = MatrixXd::Identity(40, 40);
+    qr.compact_wy(V, T);
+    qr.apply_q_columns(Q, 0, k);
+    CHECK((MatrixXd::Identity(40, 40) - V * T * V.transpose() - Q).norm() <= 1e-13);
+    qr.matrix(40, 6) = A;
+    qr.factorize_pivoted(1e-12);
+  }
+}
+
 }  // namespace
 
 int main() {
   column_updates();
+  compact_wy();
   // Scaled reflectors: ranks and bases do not depend on the scale, even where squares under/overflow.
   for (double scale : {1.0, 1e-200, 1e200}) pivoted(scale);
   return aeroqp_test::report("test_working_set_qr");

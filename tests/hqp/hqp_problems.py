@@ -33,10 +33,10 @@ def _inequality(rng: np.random.Generator, m: int, n: int) -> tuple[np.ndarray, n
     return C, lo, up
 
 
-def random_hierarchy(seed: int, kind: str, bounds: bool):
-    """(n, levels, lb, ub) of the given kind."""
+def random_hierarchy(seed: int, kind: str, bounds: bool, n: int | None = None):
+    """(n, levels, lb, ub) of the given kind (n variables, or 3 to 8)."""
     rng = np.random.default_rng(seed)
-    n = int(rng.integers(3, 9))
+    n = int(rng.integers(3, 9)) if n is None else n
     levels: list[Level] = []
     for _ in range(int(rng.integers(2, 5))):
         me, mi = int(rng.integers(0, 4)), int(rng.integers(0, 4))

@@ -41,6 +41,24 @@ def test_per_level_optimal_values_match_reference(kind: str) -> None:
                 assert h.results.status == "solved"
 
 
+@pytest.mark.parametrize("kind", ("generic", "selection"))
+def test_large_hierarchies_backends_agree(kind: str) -> None:
+    # 40 variables: the active set's large-Z paths (null space rotated in compact WY form, blocked products).
+    # Against the proxqp cascade: at this size the level-by-level reference's Clarabel QPs are not accurate
+    # enough (x off by 8e-3 on generic seed 500, a NumericalError on another seed).
+    for seed in range(10):
+        n, levels, lb, ub = random_hierarchy(500 + seed, kind, bounds=seed % 2 == 0, n=40)
+        values, xs = {}, {}
+        for backend in ("active_set", "cascade"):
+            h = build(n, levels, lb, ub, backend=backend)
+            xs[backend] = h.solve()
+            values[backend] = np.array([level_value(L, xs[backend]) for L in levels])
+        err = f"{kind} seed {500 + seed}"
+        tol = TOL_CASCADE
+        np.testing.assert_allclose(values["active_set"], values["cascade"], rtol=tol, atol=tol, err_msg=err)
+        np.testing.assert_allclose(xs["active_set"], xs["cascade"], atol=1e-6, err_msg=err)
+
+
 def test_selection_rows_backends_agree() -> None:
     # Joint limits and a posture task on the same variables: the active set freezes the posture level
     # through the working set's factorization. Checked against the proxqp cascade, not the level-by-level

@@ -294,17 +294,30 @@ void ActiveSetLevels::c_times(Index begin, Index rows, const Eigen::VectorXd& v,
 
 void ActiveSetLevels::update_null_space(const WorkingSetQr& qr) {
   // Z <- Z B with B the last r - k columns of Q (k reflectors): an orthonormal basis of the complement of
-  // the frozen rows in Z coordinates. Few reflectors: rotate the rows of Z (Q^T applied to Z^T), no B.
+  // the frozen rows in Z coordinates. Few reflectors: rotate the rows of Z (Q^T applied to Z^T), no B; on
+  // a large Z in compact WY form, Z Q = Z - (Z V) T V^T (two blocked products instead of k reflections of
+  // every row of Z, cheaper from about 32 x 32 on).
   const Index r = a_.r, k = qr.size(), r_new = r - k;
   if (r_new == 0) {
     a_.r = 0;
     return;
   }
-  if (2 * k <= r_new) {
+  if (2 * k <= r_new && n_ * r < 1024) {
     auto ZT = a_.GT.topLeftCorner(r, n_);
     ZT = a_.Z.leftCols(r).transpose();
     qr.apply_qt_columns(ZT, 0, k);
     a_.Z.leftCols(r_new) = ZT.middleRows(k, r_new).transpose();
+  } else if (2 * k <= r_new) {
+    auto V = a_.NW.topLeftCorner(r, k);
+    auto T = a_.MT.topLeftCorner(k, k);
+    qr.compact_wy(V, T);
+    auto ZV = a_.GT.topLeftCorner(n_, k);
+    ZV.noalias() = a_.Z.leftCols(r) * V;
+    auto W = a_.Znew.middleCols(r_new, k);
+    W.noalias() = ZV * T;
+    a_.Znew.leftCols(r_new) = a_.Z.middleCols(k, r_new);
+    a_.Znew.leftCols(r_new).noalias() -= W * V.middleRows(k, r_new).transpose();
+    a_.Z.swap(a_.Znew);
   } else {
     auto B = a_.GT.topLeftCorner(r, r_new);
     qr.complement_basis(B);

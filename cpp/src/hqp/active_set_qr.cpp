@@ -145,6 +145,26 @@ void WorkingSetQr::complement_basis(Eigen::Ref<Eigen::MatrixXd> out) const {
   apply_q_columns(out, 0, k_);
 }
 
+void WorkingSetQr::compact_wy(Eigen::Ref<Eigen::MatrixXd> V, Eigen::Ref<Eigen::MatrixXd> T) const {
+  const Index m = rows_, k = k_;
+  for (Index j = 0; j < k; ++j) {
+    V.col(j).head(j).setZero();
+    V(j, j) = 1.0;
+    V.col(j).tail(m - j - 1) = qr_.col(j).segment(j + 1, m - j - 1);
+  }
+  T.setZero();
+  for (Index i = 0; i < k; ++i) {
+    const double tau = tau_[i];
+    T(i, i) = tau;
+    if (i == 0 || tau == 0.0) continue;
+    // T(0:i, i) = -tau T(0:i, 0:i) V(:, 0:i)^T v_i, v_i zero above row i; the triangular product in place
+    // from the top row down (row p only reads the entries p.. not yet overwritten).
+    auto t = T.col(i).head(i);
+    t.noalias() = V.block(i, 0, m - i, i).transpose() * V.col(i).tail(m - i);
+    for (Index p = 0; p < i; ++p) t[p] = -tau * T.row(p).segment(p, i - p).dot(t.segment(p, i - p));
+  }
+}
+
 void WorkingSetQr::apply_qt(Eigen::Ref<Eigen::VectorXd> v, Index from, Index to) const {
   for (Index j = from; j < to; ++j) reflect(j, v.data());
 }

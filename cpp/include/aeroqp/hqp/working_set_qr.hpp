@@ -40,6 +40,10 @@ class WorkingSetQr {
   /// of the span of the columns.
   void complement_basis(Eigen::Ref<Eigen::MatrixXd> out) const;
 
+  /// Compact WY form Q = H_0 ... H_{k-1} = I - V T V^T (k = size(); LAPACK xLARFT, forward, columnwise):
+  /// V (rows() x k) unit lower trapezoidal, T (k x k) upper triangular.
+  void compact_wy(Eigen::Ref<Eigen::MatrixXd> V, Eigen::Ref<Eigen::MatrixXd> T) const;
+
   /// v (rows()) <- H_{to-1} ... H_from v: with from = 0 and to = size(), v <- Q^T v.
   void apply_qt(Eigen::Ref<Eigen::VectorXd> v, Eigen::Index from, Eigen::Index to) const;
   void apply_qt(Eigen::Ref<Eigen::VectorXd> v) const { apply_qt(v, 0, k_); }
