@@ -175,32 +175,37 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
     Index er = e.eq_begin, ir = e.in_begin;
     for (const Task& t : p.level(e.source).tasks) {
       const bool eq = t.kind == TaskKind::Equality;
-      const Index begin = eq ? er : ir, m = t.rows();
-      // Actuated columns in scaled variables, copied column by column (contiguous in both matrices).
-      auto block = (eq ? w.E : w.C).middleRows(begin, m);
-      if (t.full_model) {
-        for (Index j = 0; j < n; ++j) block.col(j) = t.matrix.col(act[static_cast<std::size_t>(j)]) * w.scale[j];
-      } else {
-        block = t.matrix * w.scale.asDiagonal();
-      }
-      for (Index i = 0; i < m; ++i) {
-        // seed 000 eq 12: the non-actuated part J_u zeta_u_dot is a known drift moved to the right-hand side.
+      // A tall task on the actuated columns (a posture, joint limits) is copied as a block, column by column
+      // (contiguous), and its row norms taken after the weights; short ones row by row.
+      const bool tall = !t.full_model && t.rows() >= 8;
+      const Index first = eq ? er : ir;
+      auto rows = (eq ? w.E : w.C).middleRows(first, t.rows());
+      if (tall) rows = t.matrix * w.scale.asDiagonal();
+      for (Index i = 0; i < t.rows(); ++i) {
+        // Actuated columns in scaled variables; seed 000 eq 12: the non-actuated part J_u zeta_u_dot is a
+        // known drift moved to the right-hand side.
         double drift = 0.0;
+        auto row = rows.row(i);
         if (t.full_model) {
+          for (Index j = 0; j < n; ++j) row[j] = t.matrix(i, act[static_cast<std::size_t>(j)]) * w.scale[j];
           for (std::size_t k = 0; k < unact.size(); ++k) drift += t.matrix(i, unact[k]) * zu[static_cast<Index>(k)];
+        } else if (!tall) {
+          row = t.matrix.row(i).cwiseProduct(w.scale.transpose());
         }
         if (eq) {
           const double sw = t.weight.size() ? std::sqrt(t.weight[i]) : 1.0;
-          if (sw != 1.0) block.row(i) *= sw;
+          if (sw != 1.0) row *= sw;
           w.f[er] = sw * (t.lower[i] - drift);
+          if (!tall) w.E_norm[er] = row.norm();
           ++er;
         } else {
           w.lo[ir] = t.lower[i] - drift;
           w.up[ir] = t.upper[i] - drift;
+          if (!tall) w.C_norm[ir] = row.norm();
           ++ir;
         }
       }
-      (eq ? w.E_norm : w.C_norm).segment(begin, m) = block.rowwise().norm();
+      if (tall) (eq ? w.E_norm : w.C_norm).segment(first, t.rows()) = rows.rowwise().norm();
     }
   }
   if (w.has_bounds) {
