@@ -122,3 +122,21 @@ def test_cascade_skips_overflowed_levels_at_once():
     assert np.isfinite(x).all() and h.results.status == "numerical_failure"
     assert h.results.level_iterations[0] == 0
     np.testing.assert_allclose(x, [2.0, -1.0], atol=1e-8)
+
+
+@pytest.mark.parametrize("bounded", [False, True])
+def test_cascade_scales_rows_near_dbl_max(bounded):
+    """Found by the 1e6-call `make fuzz` run (one slow call, 0.49 s): the norm of a row with an entry near
+    DBL_MAX overflows (its square first), so the cascade left such rows unscaled; proxqp then ran to its
+    iteration cap (49900 iterations here, max_iterations, the last level unsolved). The rows are now scaled
+    in two factors (largest entry, then norm): every level converges and x is the hierarchy's solution."""
+    kwargs = {"lower": -np.ones(4), "upper": np.ones(4)} if bounded else {}
+    h = aq.HQP(4, backend="cascade", **kwargs)
+    C = np.array([[BIG, 1.0, 0.0, 0.0], [0.0, 1.0, BIG, 0.0]])
+    h.add_level([aq.Inequality(C, [1.0, 1.0], [2.0, 2.0])])
+    h.add_level([aq.Equality(np.eye(4), [0.5, 0.2, 0.3, 0.4])])
+    x = h.solve()
+    assert h.results.status == "solved", (h.results.status, list(h.results.level_iterations))
+    assert list(h.results.level_status) == ["satisfied", "best_effort"]
+    # Level 0 holds x_0 and x_2 within ~1e-308 of 0 (level 1 cannot move them); x_1 and x_3 are level 1's.
+    np.testing.assert_allclose(x, [0.0, 0.2, 0.0, 0.4], atol=1e-9)

@@ -24,12 +24,43 @@ namespace pq = proxsuite::proxqp;
 namespace {
 constexpr double kBig = 1e20;  // proxqp's infinity
 double clip(double v) { return std::clamp(v, -kBig, kBig); }
-/// 1 / norm, or 1 for a zero (or non-finite) norm: the factor that brings a row to unit norm.
-double unit(double norm) { return norm > 0.0 && std::isfinite(norm) ? 1.0 / norm : 1.0; }
+
+/// The divisor of a set of rows that brings the largest row norm to 1, as two factors (v / peak / norm), so
+/// that it exists for any finite rows: peak = the largest |entry|, norm = the largest norm of the rows / peak.
+/// (The plain row norm overflows from entries ~1e154 on, its square first; with entries near DBL_MAX it is
+/// +inf even when the scaled rows are well defined.) Zero or non-finite rows: the divisor 1.
+struct Divisor {
+  double peak = 1.0, norm = 1.0;
+  double of(double v) const { return v / peak / norm; }
+  template <typename Rows>
+  auto of(const Rows& rows) const {
+    return rows / peak / norm;
+  }
+};
+
+/// The divisor of the union of two blocks of rows over the same columns (either may be empty).
+template <typename A, typename B>
+Divisor divisor(const A& a, const B& b) {
+  double peak = 0.0;
+  if (a.size() > 0) peak = a.cwiseAbs().maxCoeff();
+  if (b.size() > 0) peak = std::max(peak, b.cwiseAbs().maxCoeff());
+  if (!(peak > 0.0) || !std::isfinite(peak)) return {};
+  double norm = 0.0;
+  if (a.rows() > 0) norm = (a / peak).rowwise().norm().maxCoeff();
+  if (b.rows() > 0) norm = std::max(norm, (b / peak).rowwise().norm().maxCoeff());
+  return {peak, norm};
+}
+
+template <typename Row>
+Divisor divisor(const Row& row) {
+  return divisor(row, row.topRows(0));
+}
 }  // namespace
 
 struct CascadeLevel {
-  CascadeLevel(Index dim, Index n_eq, Index n_in) : qp(dim, n_eq, n_in) {
+  CascadeLevel(Index n, Index n_obj, Index dim, Index n_eq, Index n_in) : qp(dim, n_eq, n_in) {
+    E.setZero(n_obj, n);
+    f.setZero(n_obj);
     H.setZero(dim, dim);
     g.setZero(dim);
     A.setZero(n_eq, dim);
@@ -42,6 +73,8 @@ struct CascadeLevel {
   // proxqp takes row-major matrices: stored that way, they pass without a conversion.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> H, A, C;
   Eigen::VectorXd g, b, l, u;
+  Eigen::MatrixXd E;  // the level's objective rows and targets, divided by the level's divisor
+  Eigen::VectorXd f;
   bool initialized = false;
 };
 
@@ -64,7 +97,7 @@ void setup_cascade(Workspace& w) {
   for (const EffectiveLevel& e : w.levels) {
     const Index dim = n + e.in_rows;
     const Index n_in = (w.has_bounds ? n : 0) + in_above + e.in_rows;
-    state->levels.push_back(std::make_unique<CascadeLevel>(dim, eq_above, n_in));
+    state->levels.push_back(std::make_unique<CascadeLevel>(n, e.eq_rows, dim, eq_above, n_in));
     eq_above += e.eq_rows;
     in_above += e.in_rows;
   }
@@ -86,24 +119,26 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
     const auto Ek = w.E.middleRows(e.eq_begin, e.eq_rows);
     const double lambda =
         (e.source >= 0 && s.damping.mode == linalg::DampingMode::Constant) ? s.damping.lambda : 0.0;
+    const auto Ck = w.C.middleRows(e.in_begin, mi);
     // proxqp's tolerances are absolute: the level's objective is divided by sigma^2 (sigma its largest row
     // norm; the minimiser does not change) and every constraint row brought to unit norm (the feasible set
-    // does not change), so that levels of scale 1e-8 are solved as accurately as levels of scale 1.
-    double sigma = 0.0;
-    if (e.eq_rows > 0) sigma = w.E_norm.segment(e.eq_begin, e.eq_rows).maxCoeff();
-    if (mi > 0) sigma = std::max(sigma, w.C_norm.segment(e.in_begin, mi).maxCoeff());
-    const double inv = unit(sigma);
-    L.H.topLeftCorner(n, n).noalias() = (inv * inv) * (Ek.transpose() * Ek);
-    L.H.topLeftCorner(n, n).diagonal().array() += (lambda * inv) * (lambda * inv);
+    // does not change), so that levels of scale 1e-8 are solved as accurately as levels of scale 1. The
+    // divisors are taken in two factors: rows near DBL_MAX (norm +inf) are scaled like any other (found by
+    // `make fuzz`: left unscaled, proxqp ran to its iteration cap, 0.5 s per solve).
+    const Divisor sigma = divisor(Ek, Ck);
+    const double damping = sigma.of(lambda);
+    L.E = sigma.of(Ek);
+    L.f = sigma.of(w.f.segment(e.eq_begin, e.eq_rows));
+    L.H.topLeftCorner(n, n).noalias() = L.E.transpose() * L.E;
+    L.H.topLeftCorner(n, n).diagonal().array() += damping * damping;
     L.H.bottomRightCorner(mi, mi).setIdentity();
-    L.g.head(n).noalias() = -(inv * inv) * (Ek.transpose() * w.f.segment(e.eq_begin, e.eq_rows));
-    L.g.head(n) -= ((lambda * inv) * (lambda * inv)) * w.y;
+    L.g.head(n).noalias() = -1.0 * (L.E.transpose() * L.f);  // (a scalar times a product: no temporary)
+    L.g.head(n) -= (damping * damping) * w.y;
     // Higher levels: equality rows frozen at their current (optimal) values.
     const Index n_eq = L.A.rows();
     for (Index i = 0; i < n_eq; ++i) {
-      const double r = unit(w.E_norm[i]);
-      L.A.row(i).head(n) = r * w.E.row(i);
-      L.b[i] = r * w.E.row(i).dot(w.y);
+      L.A.row(i).head(n) = divisor(w.E.row(i)).of(w.E.row(i));
+      L.b[i] = L.A.row(i).head(n).dot(w.y);
     }
     Index row = 0;
     if (w.has_bounds) {
@@ -115,20 +150,20 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
       row = n;
     }
     for (Index i = 0; i < e.in_begin; ++i, ++row) {
-      const double r = unit(w.C_norm[i]);
-      L.C.row(row).head(n) = r * w.C.row(i);
+      const Divisor r = divisor(w.C.row(i));
+      L.C.row(row).head(n) = r.of(w.C.row(i));
       if (cs.frozen[static_cast<std::size_t>(i)]) {
-        L.l[row] = L.u[row] = r * w.C.row(i).dot(w.y);
+        L.l[row] = L.u[row] = L.C.row(row).head(n).dot(w.y);
       } else {
-        L.l[row] = clip(r * w.lo[i]);
-        L.u[row] = clip(r * w.up[i]);
+        L.l[row] = clip(r.of(w.lo[i]));
+        L.u[row] = clip(r.of(w.up[i]));
       }
     }
     for (Index i = 0; i < mi; ++i, ++row) {  // slack v / sigma: the level's rows scaled by 1 / sigma
-      L.C.row(row).head(n) = inv * w.C.row(e.in_begin + i);
+      L.C.row(row).head(n) = sigma.of(Ck.row(i));
       L.C(row, n + i) = -1.0;
-      L.l[row] = clip(inv * w.lo[e.in_begin + i]);
-      L.u[row] = clip(inv * w.up[e.in_begin + i]);
+      L.l[row] = clip(sigma.of(w.lo[e.in_begin + i]));
+      L.u[row] = clip(sigma.of(w.up[e.in_begin + i]));
     }
     L.qp.settings.eps_abs = s.cascade.eps_abs;
     L.qp.settings.eps_rel = 0.0;
