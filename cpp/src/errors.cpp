@@ -2,8 +2,6 @@
 
 #include <string>
 
-#include <Eigen/Core>
-
 namespace aeroqp {
 
 void require_shape(const char* what, long rows, long cols, long expected_rows, long expected_cols) {
@@ -14,16 +12,12 @@ void require_shape(const char* what, long rows, long cols, long expected_rows, l
                    ", got " + std::to_string(rows) + " x " + std::to_string(cols));
 }
 
+void throw_non_finite(const std::string& what) { throw NonFiniteError(what + " holds NaN or Inf"); }
+
 void require_finite(const char* what, const double* data, long n) {
-  if (!all_finite(data, n)) throw NonFiniteError(std::string(what) + " holds NaN or Inf");
+  if (!all_finite(data, n)) throw_non_finite(what);
 }
 
-bool all_finite(const double* data, long n) {
-  // x - x is 0 for a finite x and NaN for +-inf or NaN, so the sum is 0 exactly when every entry is finite:
-  // one reduction without a branch per entry, vectorized by Eigen (a plain loop's sum is not, without
-  // -ffast-math); about 3x faster than a std::isfinite loop or Eigen's allFinite on a 6 x 12 Jacobian.
-  const Eigen::Map<const Eigen::ArrayXd> a(data, n);
-  return (a - a).sum() == 0.0;
-}
+bool all_finite(const double* data, long n) { return all_finite(Eigen::Map<const Eigen::ArrayXd>(data, n)); }
 
 }  // namespace aeroqp

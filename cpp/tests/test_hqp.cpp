@@ -126,6 +126,28 @@ void test_errors() {
   CHECK(throws([] { backend_from_string("simplex"); }));
 }
 
+void test_strided_inputs_are_checked_where_they_point() {
+  // The finiteness check reads strided views (every other column and row of a larger array, as numpy
+  // slices arrive) at their own entries: a NaN between them is not part of the input, one on them is.
+  Problem p(3);
+  p.add_level();
+  const TaskId id = p.add_equality(0, MatrixXd::Identity(3, 3), VectorXd::Zero(3));
+  MatrixXd big = MatrixXd::Identity(6, 6);
+  big(1, 1) = NAN;
+  using Strided = Eigen::Map<const MatrixXd, 0, Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>>;
+  const Strided every_other(big.data(), 3, 3, Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>(12, 2));
+  p.set_matrix(id, every_other);
+  CHECK(p.task(id).matrix.allFinite());
+  big(2, 2) = NAN;
+  bool nonfinite = false;
+  try {
+    p.set_matrix(id, every_other);
+  } catch (const aeroqp::NonFiniteError& e) {
+    nonfinite = std::string(e.what()) == "A (level 0 task 0) holds NaN or Inf";
+  }
+  CHECK(nonfinite);
+}
+
 void test_algorithm1() {
   MatrixXd J = MatrixXd::Zero(2, 5);
   J(0, 0) = J(0, 2) = J(0, 3) = 1.0;  // vehicle DOF 0 aligned with joints 2, 3
@@ -144,6 +166,7 @@ int main() {
   test_backends_agree_on_equalities();
   test_inequalities_and_status();
   test_errors();
+  test_strided_inputs_are_checked_where_they_point();
   test_algorithm1();
   return aeroqp_test::report("test_hqp");
 }

@@ -8,11 +8,6 @@
 namespace aeroqp::hqp {
 
 namespace {
-template <typename Derived>
-void require_all_finite(const std::string& what, const Eigen::DenseBase<Derived>& m) {
-  if (!m.allFinite()) throw NonFiniteError(what + " holds NaN or Inf");
-}
-
 bool bounds_ok(const VectorIn& lower, const VectorIn& upper) {
   for (Index i = 0; i < lower.size(); ++i) {
     if (!(lower[i] <= upper[i]) || lower[i] == INFINITY || upper[i] == -INFINITY) return false;
@@ -98,11 +93,11 @@ TaskId Problem::add_equality(int level, const MatrixIn& A, const VectorIn& b,
   if (A.rows() < 1) throw EmptyLevelError("A (" + w + "): an equality task needs at least one row");
   const bool full = check_columns(A.cols(), "A (" + w + ")");
   require_shape(("b (" + w + ")").c_str(), b.size(), 1, A.rows(), 1);
-  require_all_finite("A (" + w + ")", A);
-  require_all_finite("b (" + w + ")", b);
+  require_finite("A (" + w + ")", A);
+  require_finite("b (" + w + ")", b);
   if (weight.size() != 0) {
     require_shape(("weight (" + w + ")").c_str(), weight.size(), 1, A.rows(), 1);
-    require_all_finite("weight (" + w + ")", weight);
+    require_finite("weight (" + w + ")", weight);
     if ((weight.array() < 0.0).any()) throw BoundsError("weight (" + w + "): weights must be >= 0");
   }
   Task t;
@@ -129,7 +124,7 @@ TaskId Problem::add_inequality(int level, const MatrixIn& C, const VectorIn& low
   const bool full = check_columns(C.cols(), "C (" + w + ")");
   require_shape(("lower (" + w + ")").c_str(), lower.size(), 1, C.rows(), 1);
   require_shape(("upper (" + w + ")").c_str(), upper.size(), 1, C.rows(), 1);
-  require_all_finite("C (" + w + ")", C);
+  require_finite("C (" + w + ")", C);
   require_bounds("bounds (" + w + ")", lower, upper);
   Task t;
   t.kind = TaskKind::Inequality;
@@ -151,7 +146,7 @@ void Problem::set_matrix(TaskId id, const MatrixIn& M) {
     require_shape((std::string(what) + " (" + t.name + ")").c_str(), M.rows(), M.cols(), t.matrix.rows(),
                   t.matrix.cols());
   }
-  if (!M.allFinite()) require_all_finite(std::string(what) + " (" + t.name + ")", M);
+  if (!all_finite(M)) throw_non_finite(std::string(what) + " (" + t.name + ")");
   t.matrix = M;
 }
 
@@ -159,7 +154,7 @@ void Problem::set_target(TaskId id, const VectorIn& b) {
   Task& t = task_ref(id, "set_target");
   if (t.kind != TaskKind::Equality) throw ShapeError("b (" + t.name + "): the task is an inequality");
   if (b.size() != t.rows()) require_shape(("b (" + t.name + ")").c_str(), b.size(), 1, t.rows(), 1);
-  if (!b.allFinite()) require_all_finite("b (" + t.name + ")", b);
+  if (!all_finite(b)) throw_non_finite("b (" + t.name + ")");
   t.lower = b;
 }
 
@@ -167,7 +162,7 @@ void Problem::set_weight(TaskId id, const VectorIn& w) {
   Task& t = task_ref(id, "set_weight");
   if (t.kind != TaskKind::Equality) throw ShapeError("weight (" + t.name + "): the task is an inequality");
   if (w.size() != t.rows()) require_shape(("weight (" + t.name + ")").c_str(), w.size(), 1, t.rows(), 1);
-  if (!w.allFinite()) require_all_finite("weight (" + t.name + ")", w);
+  if (!all_finite(w)) throw_non_finite("weight (" + t.name + ")");
   if ((w.array() < 0.0).any()) throw BoundsError("weight (" + t.name + "): weights must be >= 0");
   t.weight = w;
 }
@@ -232,7 +227,7 @@ void Problem::set_actuation(Index n_full, const std::vector<Index>& actuated) {
 
 void Problem::set_unactuated_velocity(const VectorIn& zeta_u_dot) {
   require_shape("zeta_u_dot", zeta_u_dot.size(), 1, n_full_ - n_, 1);
-  if (!zeta_u_dot.allFinite()) require_all_finite("zeta_u_dot", zeta_u_dot);
+  if (!all_finite(zeta_u_dot)) throw_non_finite("zeta_u_dot");
   zeta_u_dot_ = zeta_u_dot;
 }
 
@@ -248,7 +243,7 @@ void Problem::set_joint_state(const VectorIn& q, const VectorIn& q_lower,
   require_shape("q", q.size(), 1, n_, 1);
   require_shape("q_lower", q_lower.size(), 1, n_, 1);
   require_shape("q_upper", q_upper.size(), 1, n_, 1);
-  if (!q.allFinite()) require_all_finite("q", q);
+  if (!all_finite(q)) throw_non_finite("q");
   for (Index j = 0; j < n_; ++j) {
     const bool vehicle = !is_vehicle_.empty() && is_vehicle_[static_cast<std::size_t>(j)];
     if (vehicle) continue;

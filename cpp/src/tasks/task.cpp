@@ -78,20 +78,15 @@ void Task::update(const Data& data) {
   require_finite_rows();
 }
 
-namespace {
-bool finite(const Eigen::MatrixXd& m) { return all_finite(m.data(), m.size()); }
-bool finite(const Eigen::VectorXd& v) { return all_finite(v.data(), v.size()); }
-}  // namespace
-
 void Task::require_finite_rows() const {
   // Finite but huge inputs (targets, references, feed-forwards, radii near DBL_MAX) can overflow; a solver
   // must never receive such rows. Bounds may be infinite (an unbounded side), but not NaN nor the wrong
   // infinity (lower = +inf or upper = -inf leaves no feasible velocity).
   const char* bad = nullptr;
-  if (!finite(value_)) bad = "value";
-  else if (!finite(J_)) bad = "Jacobian";
-  else if (!finite(drift_)) bad = "drift";
-  else if (kind_ == TaskKind::Equality && !(finite(error_) && finite(target_velocity_))) bad = "error";
+  if (!all_finite(value_)) bad = "value";
+  else if (!all_finite(J_)) bad = "Jacobian";
+  else if (!all_finite(drift_)) bad = "drift";
+  else if (kind_ == TaskKind::Equality && !(all_finite(error_) && all_finite(target_velocity_))) bad = "error";
   else if (kind_ == TaskKind::Inequality) {
     for (int i = 0; i < rows_; ++i) {
       if (!(velocity_lower_[i] < std::numeric_limits<double>::infinity()) ||
