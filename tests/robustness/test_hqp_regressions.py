@@ -140,3 +140,17 @@ def test_cascade_scales_rows_near_dbl_max(bounded):
     assert list(h.results.level_status) == ["satisfied", "best_effort"]
     # Level 0 holds x_0 and x_2 within ~1e-308 of 0 (level 1 cannot move them); x_1 and x_3 are level 1's.
     np.testing.assert_allclose(x, [0.0, 0.2, 0.0, 0.4], atol=1e-9)
+
+
+def test_cascade_freezes_the_rows_of_a_skipped_level():
+    """Found by `make fuzz` (slow calls, 0.6-0.8 s): a level skipped for overflowed data left its inequality
+    rows unfrozen, so the lower levels inherited them as hard constraints, here contradictory (x_0 <= -1 and
+    x_0 >= 1), and proxqp ran to its cap on each of them. The rows y violates are now frozen at their value."""
+    h = aq.HQP(2, backend="cascade")
+    h.add_level([aq.Equality([[1.0, 2.0]], [1.6881579810147759e308], weight=[4.0]),
+                 aq.Inequality(np.array([[1.0, 0.0], [1.0, 0.0]]), [-np.inf, 1.0], [-1.0, np.inf])])
+    h.add_level([aq.Equality(np.eye(2), [2.0, -1.0])])
+    x = h.solve()
+    assert h.results.status == "numerical_failure" and h.results.level_iterations[0] == 0
+    assert h.results.level_iterations[1] < 500, list(h.results.level_iterations)
+    np.testing.assert_allclose(x, [0.0, 0.0], atol=1e-8)  # level 0 frozen: x_0 + 2 x_1 = 0, x_0 = 0

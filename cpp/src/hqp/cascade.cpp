@@ -90,6 +90,19 @@ Workspace& Workspace::operator=(Workspace&&) noexcept = default;
 
 namespace detail {
 
+namespace {
+/// Freezes the level's inequality rows whose slack at y is non-zero (at their value, for the lower levels).
+void freeze_violated_rows(const Settings& s, const Workspace& w, CascadeState& cs, const EffectiveLevel& e) {
+  for (Index i = 0; i < e.in_rows; ++i) {
+    const Index r = e.in_begin + i;
+    const double v = w.C.row(r).dot(w.y);
+    const double viol = v > w.up[r] ? v - w.up[r] : (v < w.lo[r] ? w.lo[r] - v : 0.0);
+    const double bnd = v > w.up[r] ? w.up[r] : w.lo[r];
+    cs.frozen[static_cast<std::size_t>(r)] = viol > s.slack_tol * (1.0 + std::abs(bnd)) ? 1 : 0;
+  }
+}
+}  // namespace
+
 void setup_cascade(Workspace& w) {
   auto state = std::make_unique<CascadeState>();
   const Index n = w.n;
@@ -188,6 +201,9 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
         res.level_iterations[e.source] = 0;
         res.level_damping[e.source] = lambda;
       }
+      // Its rows that y violates are frozen too, else the lower levels inherit them as hard constraints
+      // (contradictory ones: proxqp ran to its cap on each lower level, found by `make fuzz`).
+      freeze_violated_rows(s, w, cs, e);
       continue;
     }
     if (!L.initialized) {
@@ -206,14 +222,7 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
     // Only a converged level moves y: an unconverged proxqp iterate may leave the variable bounds and the
     // higher levels' rows (found by the fuzz campaign), so y stays the last feasible point (status reported).
     if (st == pq::QPSolverOutput::PROXQP_SOLVED && L.qp.results.x.head(n).allFinite()) w.y = L.qp.results.x.head(n);
-    // Freeze this level's inequality rows whose optimal slack is non-zero.
-    for (Index i = 0; i < mi; ++i) {
-      const Index r = e.in_begin + i;
-      const double v = w.C.row(r).dot(w.y);
-      const double viol = v > w.up[r] ? v - w.up[r] : (v < w.lo[r] ? w.lo[r] - v : 0.0);
-      const double bnd = v > w.up[r] ? w.up[r] : w.lo[r];
-      cs.frozen[static_cast<std::size_t>(r)] = viol > s.slack_tol * (1.0 + std::abs(bnd)) ? 1 : 0;
-    }
+    freeze_violated_rows(s, w, cs, e);
     const int it = static_cast<int>(L.qp.results.info.iter);
     if (e.source >= 0) {
       res.level_iterations[e.source] = it;
