@@ -10,7 +10,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from aeroqp import batch, scenarios
+from aeroqp import batch, progress, scenarios
 from aeroqp.errors import AeroqpError
 
 
@@ -54,7 +54,8 @@ def _run_scenario(name: str, args: argparse.Namespace, extra: list[str]) -> int:
         if result.plot is None:
             raise SystemExit(f"aeroqp: scenario {name!r} has no figure")
         Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
-        result.plot(args.plot)
+        with progress.working(f"{name} figure"):  # matplotlib's layout and rendering take seconds
+            result.plot(args.plot)
         print(f"figure written to {args.plot}")
     return 0
 

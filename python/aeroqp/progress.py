@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -38,3 +39,33 @@ def steps(n: int, desc: str, unit: str = "step") -> Iterator[int]:
         for k in range(n):
             yield k
             shown.update()
+
+
+REFRESH_S = 0.25
+"""Redraw period of a :func:`working` bar (s)."""
+
+
+@contextmanager
+def working(desc: str) -> Iterator[None]:
+    """A bar for one call that cannot count its progress but may run for seconds (drawing a figure): it
+    shows ``desc`` and the elapsed time, redrawn every REFRESH_S by a thread that sleeps in between. Shown
+    under the same conditions as :func:`bar` (no thread otherwise); removed when the block ends."""
+    shown = tqdm(total=None, desc=desc, bar_format="{desc}: {elapsed}", leave=False,
+                 disable=_silenced > 0 or not sys.stderr.isatty())
+    done = threading.Event()
+    ticker = None
+    if not shown.disable:
+
+        def tick() -> None:
+            while not done.wait(REFRESH_S):
+                shown.refresh()
+
+        ticker = threading.Thread(target=tick, name=f"progress: {desc}", daemon=True)
+        ticker.start()
+    try:
+        yield
+    finally:
+        done.set()
+        if ticker is not None:
+            ticker.join()
+        shown.close()

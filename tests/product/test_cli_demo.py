@@ -1,10 +1,12 @@
 """``aeroqp demo`` runs the headline scenario (girona-pipe) and writes its figure, JSON and summary; progress
-bars show on a terminal only and never inside batch workers."""
+bars show on a terminal only and never inside batch workers; drawing a figure shows one too."""
 
 from __future__ import annotations
 
 import io
 import json
+import threading
+import time
 
 import pytest
 
@@ -55,3 +57,32 @@ def test_progress_bars_show_on_a_terminal_only(monkeypatch):
         assert progress.bar(None, "hidden").disable
     assert quiet.getvalue() == ""
     assert not progress.bar(2, "again").disable
+
+
+def test_working_bar_shows_elapsed_time_and_stops(monkeypatch):
+    """progress.working redraws its bar from a thread while the block runs and stops it at the end; it starts
+    no thread when the bar is hidden."""
+    def tickers() -> list[str]:
+        return [t.name for t in threading.enumerate() if t.name.startswith("progress: ")]
+
+    with progress.working("hidden"):
+        assert tickers() == []
+    terminal = _Terminal()
+    monkeypatch.setattr("sys.stderr", terminal)
+    monkeypatch.setattr(progress, "REFRESH_S", 0.01)
+    with progress.working("drawing"):
+        assert tickers() == ["progress: drawing"]
+        time.sleep(0.1)
+    assert tickers() == []
+    assert terminal.getvalue().count("drawing: 00:00") >= 3  # the first draw and the thread's redraws
+
+
+def test_scenario_figure_shows_a_bar(tmp_path, monkeypatch, capsys):
+    """``aeroqp scenario NAME --plot`` shows a bar while the figure is drawn (carma-workspace: the fastest)."""
+    terminal = _Terminal()
+    monkeypatch.setattr("sys.stderr", terminal)
+    png = tmp_path / "workspace.png"
+    assert cli.main(["scenario", "carma-workspace", "--plot", str(png)]) == 0
+    assert png.stat().st_size > 10_000
+    assert "carma-workspace figure" in terminal.getvalue()
+    assert "figure written" in capsys.readouterr().out

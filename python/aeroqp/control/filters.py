@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import cont2discrete
 
 from aeroqp.control._checks import channel_array, positive
 from aeroqp.errors import BoundsError, ShapeError
@@ -33,6 +32,10 @@ class SecondOrderLowPass:
         w2 = 1.0 / self.tau**2
         a_c = np.array([[0.0, 1.0], [-w2, -2.0 * self.zeta / self.tau]])  # seed 003 eq 6
         b_c = np.array([[0.0], [w2]])
+        # Imported here, not at module level: scipy.signal takes seconds to import, and every ``aeroqp``
+        # command imports this module through the scenario registry.
+        from scipy.signal import cont2discrete
+
         a_d, b_d, _, _, _ = cont2discrete((a_c, b_c, np.eye(2), np.zeros((2, 1))), self.ts, method="zoh")
         self.a_d, self.b_d = a_d, b_d[:, 0]
         self._state = np.zeros((2, self.n))

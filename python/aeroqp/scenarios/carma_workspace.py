@@ -34,6 +34,14 @@ def sweep(step_rad: float = STEP_RAD, params: carma.CarmaParameters | None = Non
     return theta, carma_kinematics.forward(theta, p)
 
 
+def _occupied_cells(p: np.ndarray) -> int:
+    """Number of GRID_CELL_M x GRID_CELL_M cells holding at least one of the positions p (N, 2) [m]."""
+    ij = np.floor(p / GRID_CELL_M).astype(np.int64)
+    ij -= ij.min(axis=0)
+    # One integer per cell (row-major over the occupied box): np.unique of a 1-D array, not of rows.
+    return int(np.unique(ij[:, 0] * (ij[:, 1].max() + 1) + ij[:, 1]).size)
+
+
 def _nm(x: object) -> float | list[float]:
     """Lengths rounded to the nanometre (drops round-off such as -1e-16 m from the JSON)."""
     return (np.round(np.asarray(x, dtype=float), 9) + 0.0).tolist()
@@ -46,7 +54,7 @@ def run(seed: int = 0, duration: float | None = None) -> ScenarioResult:
     wall_start = time.perf_counter()
     theta, p_base_ee = sweep()
     reach = np.linalg.norm(p_base_ee, axis=1)
-    cells = np.unique(np.floor(p_base_ee / GRID_CELL_M).astype(np.int64), axis=0)
+    cells = _occupied_cells(p_base_ee)
     retracted = carma_kinematics.joint_positions(carma.THETA_RETRACTED_RAD)
     extent = retracted.max(axis=0) - retracted.min(axis=0)
     metrics = {
@@ -56,7 +64,7 @@ def run(seed: int = 0, duration: float | None = None) -> ScenarioResult:
         "y_range_m": _nm([p_base_ee[:, 1].min(), p_base_ee[:, 1].max()]),
         "max_reach_m": _nm(reach.max()),
         "min_reach_m": _nm(reach.min()),
-        "swept_area_m2": float(cells.shape[0] * GRID_CELL_M**2),
+        "swept_area_m2": float(cells * GRID_CELL_M**2),
         "retracted_extent_m": _nm(extent),
         "retracted_fits_envelope": bool(np.all(extent <= RETRACTED_ENVELOPE_M)),
         "wall_time_s": time.perf_counter() - wall_start,
