@@ -51,6 +51,7 @@ SelectionTask::SelectionTask(const Model& model, std::string name, std::vector<i
     }
     J_(static_cast<long>(r), k) = 1.0;
   }
+  constant_jacobian_ = true;
 }
 
 void SelectionTask::set_reference(const Eigen::Ref<const Eigen::VectorXd>& reference) {

@@ -70,6 +70,9 @@ class Task {
   Eigen::VectorXd value_;
   Eigen::MatrixXd J_;
   Eigen::VectorXd error_, lower_, upper_, drift_, feedforward_;
+  /// J_ is set once at construction (rows of the identity) and never written again: update() does not
+  /// re-check it for overflow.
+  bool constant_jacobian_ = false;
 
  private:
   /// NonFiniteError naming `data` when an update overflowed (value, Jacobian, drift, velocity rows).
