@@ -8,7 +8,7 @@ and velocity limits, 6-D end-effector pose, vehicle yaw, arm posture.
   solve, kinematics + task update, and whole step (target + update + solve) for three hierarchies:
   ``equality`` (EE > yaw > posture > vehicle position, no limits), ``limits_level`` (limits as a top
   inequality level, 4 levels) and ``limits_bounds`` (limits as variable bounds + 3 levels).
-- Python: the whole step from Python, ``aeroqp.benchmarks.solvers.aeroqp_ik`` (two calls: target, step) timed
+- Python: the whole step from Python, ``aeroqp.benchmarks.solvers.aeroqp_ik`` (one call: ControlStep.track) timed
   by the peer harness (``aeroqp.benchmarks.harness.run_closed_loop``), limits as bounds and as a level, with
   its tracking errors, limit violations and limit activity.
 

@@ -63,6 +63,17 @@ inline Eigen::Map<const Eigen::MatrixXd> input_matrix(const py::handle& obj, py:
   return {a.data(), a.shape(0), a.shape(1)};
 }
 
+/// A writable view of a float64, C-contiguous 1-D array `obj` of `size` entries (a caller's output buffer).
+inline Eigen::Map<Eigen::VectorXd> output_vector(const py::handle& obj, Eigen::Index size, const char* what) {
+  using Array = py::array_t<double, py::array::c_style>;
+  if (!Array::check_(obj)) throw ShapeError(std::string(what) + ": expected a contiguous float64 array");
+  auto a = py::reinterpret_borrow<py::array_t<double>>(obj);
+  if (a.ndim() != 1 || a.shape(0) != size || !a.writeable()) {
+    throw ShapeError(std::string(what) + ": expected a writable 1-D array of " + std::to_string(size) + " entries");
+  }
+  return {a.mutable_data(), size};
+}
+
 /// A writable view of a float64, Fortran-ordered (column-major) 2-D array `obj`.
 inline Eigen::Map<Eigen::MatrixXd> output_matrix(const py::handle& obj, const char* what) {
   using Array = py::array_t<double, py::array::f_style>;

@@ -1,7 +1,8 @@
 // Python bindings of the control step (aeroqp/control/*.hpp): aeroqp._core.ControlStep and
 // ActuationLimits. The step shares ownership of its KinematicsModel (a shared_ptr holder); each task added
 // to it is kept alive by the step (py::keep_alive), so no raw pointer outlives its Python owner. update,
-// solve and step release the GIL; their array arguments are mapped without copies (arrays.hpp).
+// update_actuated, solve, step, step_actuated and track release the GIL; their array arguments are mapped
+// without copies (arrays.hpp) and the command goes into the caller's `out` array when one is given.
 #include <cstring>
 
 #include <pybind11/numpy.h>
@@ -38,6 +39,24 @@ py::array_t<double> copy_vector(const Eigen::VectorXd& v) {
   return out;
 }
 
+/// Where step / solve put the command: the caller's `out` array (checked before the step runs, then written
+/// and returned itself: nothing allocated) or, for None, a new array.
+class CommandOut {
+ public:
+  CommandOut(const ControlStep& s, const py::handle& out) : out_(out) {
+    if (!out.is_none()) data_ = output_vector(out, s.n(), "out").data();
+  }
+  py::object write(const ControlStep& s) const {
+    if (data_ == nullptr) return copy_vector(s.command());
+    Eigen::Map<Eigen::VectorXd>(data_, s.n()) = s.command();
+    return py::reinterpret_borrow<py::object>(out_);
+  }
+
+ private:
+  py::handle out_;
+  double* data_ = nullptr;
+};
+
 /// A 4 x 4 float64 pose from any NumPy layout (C- or F-ordered, strided) without going through a converted
 /// copy: entries read through the array's strides.
 Eigen::Matrix4d pose_matrix(const py::handle& obj, const char* what) {
@@ -57,6 +76,32 @@ Eigen::Matrix4d pose_matrix(const py::handle& obj, const char* what) {
   for (py::ssize_t r = 0; r < 4; ++r)
     for (py::ssize_t c = 0; c < 4; ++c) T(r, c) = v(r, c);
   return T;
+}
+
+/// update_actuated(q, zeta_u) then solve(zeta_u_dot) with the GIL released; the command into `out`.
+py::object step_actuated(ControlStep& s, const py::handle& q, const py::handle& zeta_u, const py::handle& zeta_u_dot,
+                         const py::handle& out) {
+  const CommandOut result(s, out);
+  py::object k1, k2, k3;
+  const auto qa = input_vector(q, k1, "q");
+  const bool has_u = !zeta_u.is_none(), has_u_dot = !zeta_u_dot.is_none();
+  const auto none = Eigen::Map<const Eigen::VectorXd>(nullptr, 0);
+  const auto u = has_u ? input_vector(zeta_u, k2, "zeta_u") : none;
+  const auto u_dot = has_u_dot ? input_vector(zeta_u_dot, k3, "zeta_u_dot") : none;
+  {
+    py::gil_scoped_release release;
+    if (has_u) {
+      s.update_actuated(qa, u);
+    } else {
+      s.update_actuated(qa);
+    }
+    if (has_u_dot) {
+      s.solve(u_dot);
+    } else {
+      s.solve();
+    }
+  }
+  return result.write(s);
 }
 
 Eigen::Matrix<double, 6, 1> twist_vector(const py::handle& obj) {
@@ -80,32 +125,44 @@ void bind_control(py::module_& m) {
       .value("variable_bounds", LimitPlacement::VariableBounds)
       .value("level", LimitPlacement::Level);
 
-  py::class_<ActuationLimits>(m, "ActuationLimits",
-                              "Joint position and velocity limits of the actuated DOF as velocity bounds: "
-                              "lower = clamp(gain (q_min - q), -v_max, v_max), upper = max(lower, min(v_max, "
-                              "gain (q_max - q))); n_actuated entries in actuated order.")
-      .def_readonly_static("DEFAULT_POSITION_GAIN", &ActuationLimits::kDefaultPositionGain)
-      .def_property_readonly("size", &ActuationLimits::size)
+  py::class_<ActuationLimits> limits(m, "ActuationLimits",
+                                     "Joint position and velocity limits of the actuated DOF as velocity bounds: "
+                                     "lower = clamp(gain (q_min - q), -v_max, v_max), upper = max(lower, min(v_max, "
+                                     "gain (q_max - q))); n_actuated entries in actuated order. "
+                                     "DEFAULT_POSITION_GAIN (float, 1/s): the default gain, 50: one 100 Hz step "
+                                     "covers half the distance left to a limit (not from the papers).");
+  // A plain class attribute: Python 3.11 drops the docstring of a pybind11 static property.
+  limits.attr("DEFAULT_POSITION_GAIN") = ActuationLimits::kDefaultPositionGain;
+  limits.def_property_readonly("size", &ActuationLimits::size, "Number of actuated DOF (n_actuated).")
       .def(
           "set_position_limits",
           [](ActuationLimits& l, const py::handle& lo, const py::handle& hi) {
             py::object k1, k2;
             l.set_position_limits(input_vector(lo, k1, "q_min"), input_vector(hi, k2, "q_max"));
           },
-          py::arg("q_min"), py::arg("q_max"))
+          py::arg("q_min"), py::arg("q_max"),
+          "Position limits q_min <= q <= q_max (n_actuated, each; rad or m, +-inf allowed). BoundsError / "
+          "ShapeError / NonFiniteError naming the argument.")
       .def(
           "set_velocity_limits",
           [](ActuationLimits& l, const py::handle& v) {
             py::object k;
             l.set_velocity_limits(input_vector(v, k, "v_max"));
           },
-          py::arg("v_max"))
-      .def_property("position_gain", &ActuationLimits::position_gain, &ActuationLimits::set_position_gain)
-      .def_property_readonly("position_lower", &ActuationLimits::position_lower)
-      .def_property_readonly("position_upper", &ActuationLimits::position_upper)
-      .def_property_readonly("velocity_limit", &ActuationLimits::velocity_limit)
-      .def_property_readonly("lower", &ActuationLimits::lower, "Velocity lower bounds of the last update.")
-      .def_property_readonly("upper", &ActuationLimits::upper, "Velocity upper bounds of the last update.");
+          py::arg("v_max"), "Velocity limits |zeta_c_dot| <= v_max (n_actuated,; rad/s or m/s, > 0, +inf allowed).")
+      .def_property("position_gain", &ActuationLimits::position_gain, &ActuationLimits::set_position_gain,
+                    "Position gain (1/s, finite, > 0) turning the distance to a position limit into a velocity "
+                    "bound.")
+      .def_property_readonly("position_lower", &ActuationLimits::position_lower,
+                             "Lower position limits q_min (n_actuated,; rad or m).")
+      .def_property_readonly("position_upper", &ActuationLimits::position_upper,
+                             "Upper position limits q_max (n_actuated,; rad or m).")
+      .def_property_readonly("velocity_limit", &ActuationLimits::velocity_limit,
+                             "Velocity limits v_max (n_actuated,; rad/s or m/s).")
+      .def_property_readonly("lower", &ActuationLimits::lower,
+                             "Velocity lower bounds of the last update (n_actuated,; rad/s or m/s).")
+      .def_property_readonly("upper", &ActuationLimits::upper,
+                             "Velocity upper bounds of the last update (n_actuated,; rad/s or m/s).");
 
   const auto ref = py::return_value_policy::reference_internal;
   py::class_<ControlStep>(m, "ControlStep",
@@ -115,23 +172,33 @@ void bind_control(py::module_& m) {
       .def(py::init([](const py::object& model, const hqp::Settings& settings) {
              return new ControlStep(shared_model(model), settings);
            }),
-           py::arg("model"), py::arg("settings") = hqp::Settings())
-      .def_property_readonly("n", &ControlStep::n)
-      .def_property_readonly("n_dof", [](const ControlStep& s) { return s.model().n_dof(); })
-      .def_property_readonly("num_levels", &ControlStep::num_levels)
-      .def_property_readonly("model",
-                             [](const ControlStep& s) { return std::const_pointer_cast<Model>(s.shared_model()); })
-      .def_property_readonly("data", &ControlStep::data, ref)
+           py::arg("model"), py::arg("settings") = hqp::Settings(),
+           "An empty step on model (a KinematicsModel or a VehicleManipulator; shared) with these HqpSettings.")
+      .def_property_readonly("n", &ControlStep::n, "Number of decision variables: the actuated velocities.")
+      .def_property_readonly(
+          "n_dof", [](const ControlStep& s) { return s.model().n_dof(); }, "Length of zeta (6 + n_arm).")
+      .def_property_readonly("num_levels", &ControlStep::num_levels,
+                             "Number of priority levels (a limits level included).")
+      .def_property_readonly(
+          "model", [](const ControlStep& s) { return std::const_pointer_cast<Model>(s.shared_model()); },
+          "The KinematicsModel the step runs on (shared).")
+      .def_property_readonly("data", &ControlStep::data, ref,
+                             "KinematicsData at the zeta of the last update / step (a view owned by the step).")
       .def_property(
           "settings", [](ControlStep& s) -> hqp::Settings& { return s.settings(); },
-          [](ControlStep& s, const hqp::Settings& v) { s.settings() = v; }, ref)
-      .def_property_readonly("limits", py::overload_cast<>(&ControlStep::limits), ref)
-      .def_property_readonly("limit_placement", &ControlStep::limit_placement)
-      .def("add_level", &ControlStep::add_level)
+          [](ControlStep& s, const hqp::Settings& v) { s.settings() = v; }, ref,
+          "The solver's HqpSettings (a view: changes apply at the next solve).")
+      .def_property_readonly("limits", py::overload_cast<>(&ControlStep::limits), ref,
+                             "The ActuationLimits (a view: changes apply at the next update).")
+      .def_property_readonly("limit_placement", &ControlStep::limit_placement,
+                             "LimitPlacement of the actuation limits: none, variable_bounds or level.")
+      .def("add_level", &ControlStep::add_level, "Appends an empty level below the others; returns its index.")
       .def(
           "add_task",
           [](ControlStep& s, int level, tasks::Task& task) { return id_tuple(s.add_task(level, task)); },
-          py::arg("level"), py::arg("task"), py::keep_alive<1, 3>())
+          py::arg("level"), py::arg("task"), py::keep_alive<1, 3>(),
+          "Adds task (an aeroqp.tasks task on this model, kept alive by the step) to level; returns its id "
+          "(level, index).")
       .def("check_task", &ControlStep::check_task, py::arg("task"),
            "Raises what add_task would (ModelError: another model; ShapeError: already added).")
       .def(
@@ -140,14 +207,15 @@ void bind_control(py::module_& m) {
             py::object k;
             s.set_weight(task, input_vector(w, k, "weight"));
           },
-          py::arg("task"), py::arg("weight"))
+          py::arg("task"), py::arg("weight"), "Per-row weights (rows,; >= 0) of an equality task within its level.")
       .def(
           "set_weight",
           [](ControlStep& s, const py::tuple& id, const py::handle& w) {
             py::object k;
             s.set_weight(task_id(id), input_vector(w, k, "weight"));
           },
-          py::arg("task"), py::arg("weight"))
+          py::arg("task"), py::arg("weight"),
+          "Per-row weights (rows,; >= 0) of caller-computed equality rows (their id (level, index)).")
       .def(
           "set_pose_target",
           [](ControlStep& s, tasks::EndEffectorConfiguration& task, const py::handle& T, const py::handle& twist) {
@@ -174,7 +242,9 @@ void bind_control(py::module_& m) {
             py::object k;
             s.set_gain_scale(task, input_vector(v, k, "scale"));
           },
-          py::arg("task"), py::arg("scale"))
+          py::arg("task"), py::arg("scale"),
+          "Per-row multipliers (rows,; finite) of an equality task's gain on its error: row i of its target "
+          "becomes feedforward_i + scale_i gain error_i - drift_i.")
       .def(
           "add_equality",
           [](ControlStep& s, int level, const py::handle& A, const py::handle& b, const py::handle& weight,
@@ -183,7 +253,9 @@ void bind_control(py::module_& m) {
             const Eigen::VectorXd w = optional_vector(weight, "weight");
             return id_tuple(s.add_equality(level, input_matrix(A, k1, "A"), input_vector(b, k2, "b"), w, name));
           },
-          py::arg("level"), py::arg("A"), py::arg("b"), py::arg("weight") = py::none(), py::arg("name") = "")
+          py::arg("level"), py::arg("A"), py::arg("b"), py::arg("weight") = py::none(), py::arg("name") = "",
+          "Adds caller-computed rows A v = b to level (A: rows x n, or rows x n_dof over the full model; b: "
+          "rows,; weight: rows, >= 0 or None); update them with set_matrix / set_target. Returns the id.")
       .def(
           "add_inequality",
           [](ControlStep& s, int level, const py::handle& C, const py::handle& lo, const py::handle& hi,
@@ -192,31 +264,36 @@ void bind_control(py::module_& m) {
             return id_tuple(s.add_inequality(level, input_matrix(C, k1, "C"), input_vector(lo, k2, "lower"),
                                              input_vector(hi, k3, "upper"), name));
           },
-          py::arg("level"), py::arg("C"), py::arg("lower"), py::arg("upper"), py::arg("name") = "")
+          py::arg("level"), py::arg("C"), py::arg("lower"), py::arg("upper"), py::arg("name") = "",
+          "Adds caller-computed rows lower <= C v <= upper to level (C: rows x n or rows x n_dof; bounds: "
+          "rows,, +-inf allowed); update them with set_matrix / set_bounds. Returns the id.")
       .def(
           "set_matrix",
           [](ControlStep& s, const py::tuple& id, const py::handle& M) {
             py::object k;
             s.set_matrix(task_id(id), input_matrix(M, k, "matrix"));
           },
-          py::arg("task"), py::arg("matrix"))
+          py::arg("task"), py::arg("matrix"), "Replaces the A / C of caller-computed rows (same shape).")
       .def(
           "set_target",
           [](ControlStep& s, const py::tuple& id, const py::handle& b) {
             py::object k;
             s.set_target(task_id(id), input_vector(b, k, "b"));
           },
-          py::arg("task"), py::arg("b"))
+          py::arg("task"), py::arg("b"), "Replaces the b (rows,) of caller-computed equality rows.")
       .def(
           "set_bounds",
           [](ControlStep& s, const py::tuple& id, const py::handle& lo, const py::handle& hi) {
             py::object k1, k2;
             s.set_bounds(task_id(id), input_vector(lo, k1, "lower"), input_vector(hi, k2, "upper"));
           },
-          py::arg("task"), py::arg("lower"), py::arg("upper"))
-      .def("limits_as_bounds", &ControlStep::limits_as_bounds)
+          py::arg("task"), py::arg("lower"), py::arg("upper"),
+          "Replaces the bounds (rows, each) of caller-computed inequality rows.")
+      .def("limits_as_bounds", &ControlStep::limits_as_bounds,
+           "Uses the actuation limits as hard variable bounds above every level (once per step).")
       .def(
-          "add_limits", [](ControlStep& s, int level) { return id_tuple(s.add_limits(level)); }, py::arg("level"))
+          "add_limits", [](ControlStep& s, int level) { return id_tuple(s.add_limits(level)); }, py::arg("level"),
+          "Uses the actuation limits as an inequality task of level (once per step); returns its id.")
       .def(
           "update",
           [](ControlStep& s, const py::handle& zeta) {
@@ -225,10 +302,30 @@ void bind_control(py::module_& m) {
             py::gil_scoped_release release;
             s.update(z);
           },
-          py::arg("zeta"), "Kinematics at zeta (n_dof), every task and the limits, into the hierarchy.")
+          py::arg("zeta"),
+          "Kinematics at zeta (n_dof,: m, rad), every task and the limits, written into the hierarchy (GIL "
+          "released).")
+      .def(
+          "update_actuated",
+          [](ControlStep& s, const py::handle& q, const py::handle& zeta_u) {
+            py::object k1, k2;
+            const auto qa = input_vector(q, k1, "q");
+            if (zeta_u.is_none()) {
+              py::gil_scoped_release release;
+              s.update_actuated(qa);
+            } else {
+              const auto u = input_vector(zeta_u, k2, "zeta_u");
+              py::gil_scoped_release release;
+              s.update_actuated(qa, u);
+            }
+          },
+          py::arg("q"), py::arg("zeta_u") = py::none(),
+          "update at the zeta made of the actuated coordinates q (n,: m, rad; actuated_indices order) and the "
+          "non-actuated ones zeta_u (n_dof - n,: rad, e.g. the measured pitch and roll; None: zero).")
       .def(
           "solve",
-          [](ControlStep& s, const py::handle& zeta_u_dot) {
+          [](ControlStep& s, const py::handle& zeta_u_dot, const py::handle& out) {
+            const CommandOut result(s, out);
             py::object k;
             if (zeta_u_dot.is_none()) {
               py::gil_scoped_release release;
@@ -238,13 +335,16 @@ void bind_control(py::module_& m) {
               py::gil_scoped_release release;
               s.solve(u);
             }
-            return copy_vector(s.command());
+            return result.write(s);
           },
-          py::arg("zeta_u_dot") = py::none(),
-          "Solves with the non-actuated velocities zeta_u_dot (None: zero); returns zeta_c_dot (n,).")
+          py::arg("zeta_u_dot") = py::none(), py::arg("out") = py::none(),
+          "Solves with the non-actuated velocities zeta_u_dot (n_dof - n,: m/s, rad/s; None: zero); returns "
+          "zeta_c_dot (n,), written into out when given (a writable contiguous float64 (n,) array, returned "
+          "itself: no allocation), else a new array.")
       .def(
           "step",
-          [](ControlStep& s, const py::handle& zeta, const py::handle& zeta_u_dot) {
+          [](ControlStep& s, const py::handle& zeta, const py::handle& zeta_u_dot, const py::handle& out) {
+            const CommandOut result(s, out);
             py::object k1, k2;
             const auto z = input_vector(zeta, k1, "zeta");
             if (zeta_u_dot.is_none()) {
@@ -255,14 +355,38 @@ void bind_control(py::module_& m) {
               py::gil_scoped_release release;
               s.step(z, u);
             }
-            return copy_vector(s.command());
+            return result.write(s);
           },
-          py::arg("zeta"), py::arg("zeta_u_dot") = py::none(),
-          "update(zeta) then solve(zeta_u_dot); returns the actuated velocity command zeta_c_dot (n,).")
-      .def_property_readonly("results", &ControlStep::results, ref)
-      .def_property_readonly("command", [](const ControlStep& s) { return copy_vector(s.command()); })
-      .def_property_readonly("zeta_dot", [](const ControlStep& s) { return copy_vector(s.zeta_dot()); })
-      .def("reset", &ControlStep::reset);
+          py::arg("zeta"), py::arg("zeta_u_dot") = py::none(), py::arg("out") = py::none(),
+          "update(zeta) then solve(zeta_u_dot, out): returns the actuated velocity command zeta_c_dot (n,: m/s, "
+          "rad/s), in out when given (a writable contiguous float64 (n,) array, returned itself: nothing "
+          "allocated; it holds this step's command until the next call that writes it), else a new array.")
+      .def("step_actuated", &step_actuated, py::arg("q"), py::arg("zeta_u") = py::none(),
+           py::arg("zeta_u_dot") = py::none(), py::arg("out") = py::none(),
+           "update_actuated(q, zeta_u) then solve(zeta_u_dot, out): one control cycle from the actuated "
+           "coordinates q (n,: m, rad; actuated_indices order) and the non-actuated ones zeta_u (n_dof - n,: "
+           "rad; None: zero), without assembling zeta. Returns zeta_c_dot (n,: m/s, rad/s), in out when given "
+           "(as for step), else a new array.")
+      .def(
+          "track",
+          [](ControlStep& s, tasks::EndEffectorConfiguration& task, const py::handle& T, const py::handle& q,
+             const py::handle& zeta_u, const py::handle& zeta_u_dot, const py::handle& out) {
+            s.set_pose_target(task, pose_matrix(T, "T_world_desired"));
+            return step_actuated(s, q, zeta_u, zeta_u_dot, out);
+          },
+          py::arg("task"), py::arg("T_world_desired"), py::arg("q"), py::arg("zeta_u") = py::none(),
+          py::arg("zeta_u_dot") = py::none(), py::arg("out") = py::none(),
+          "set_pose_target(task, T_world_desired) (4 x 4; m; zero twist) then step_actuated(q, zeta_u, "
+          "zeta_u_dot, out): one end-effector tracking cycle in one call. Returns zeta_c_dot (n,: m/s, rad/s).")
+      .def_property_readonly("results", &ControlStep::results, ref,
+                             "HqpResults of the last solve (a view owned by the step, valid until the next).")
+      .def_property_readonly(
+          "command", [](const ControlStep& s) { return copy_vector(s.command()); },
+          "The actuated velocity command zeta_c_dot (n,; m/s, rad/s) of the last solve (a copy).")
+      .def_property_readonly(
+          "zeta_dot", [](const ControlStep& s) { return copy_vector(s.zeta_dot()); },
+          "zeta_dot (n_dof,; m/s, rad/s) of the last solve: the command and the given zeta_u_dot (a copy).")
+      .def("reset", &ControlStep::reset, "Forgets the solver's warm starts, activation states and locks.");
 }
 
 }  // namespace aeroqp::bindings

@@ -1,7 +1,7 @@
 // Control step: its solution equals an hqp::Problem built by hand from the same tasks (actuated columns,
 // J_u zeta_u_dot on the right-hand side, limit bounds), closed-loop convergence of the end effector, position
-// and velocity limits respected in a limit-active loop, typed errors, and zero heap allocations per step
-// once sized (allocation counter: alloc_counter.hpp).
+// and velocity limits respected in a limit-active loop, update_actuated against update, typed errors, and zero
+// heap allocations per step once sized (allocation counter: alloc_counter.hpp).
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -78,6 +78,17 @@ struct Fixture {
   }
 };
 
+template <class E, class F>
+void throws(F&& f) {
+  bool thrown = false;
+  try {
+    f();
+  } catch (const E&) {
+    thrown = true;
+  }
+  CHECK(thrown);
+}
+
 // The step's solution against an hqp::Problem assembled by hand from the same task buffers.
 void check_against_problem(bool limits_in_level) {
   Fixture f(limits_in_level);
@@ -117,6 +128,28 @@ void check_against_problem(bool limits_in_level) {
   // zeta_dot: the command in the actuated entries, zeta_u_dot in pitch and roll.
   CHECK(f.step.zeta_dot()[4] == 0.05 && f.step.zeta_dot()[5] == -0.04);
   for (int j = 0; j < 8; ++j) CHECK(f.step.zeta_dot()[act[j]] == x[j]);
+}
+
+// update_actuated(q, zeta_u) is update() at the zeta they make: same kinematics, same command.
+void check_update_actuated() {
+  Fixture f(false), g(false);
+  const kinematics::Model& m = *f.model;
+  f.ee->set_target(moving_target(f.T0, 0.7), Twist::Zero());
+  g.ee->set_target(moving_target(g.T0, 0.7), Twist::Zero());
+  VectorXd q(m.n_actuated()), zeta_u(m.n_dof() - m.n_actuated());
+  for (int j = 0; j < q.size(); ++j) q[j] = f.zeta[m.actuated_indices()[j]];
+  for (int k = 0; k < zeta_u.size(); ++k) zeta_u[k] = f.zeta[m.unactuated_indices()[k]];
+  CHECK(zeta_u.norm() > 0.0);  // the fixture's pitch and roll
+  f.step.update(f.zeta);
+  g.step.update_actuated(q, zeta_u);
+  CHECK(g.step.data().zeta == f.zeta);
+  CHECK((g.step.solve().x - f.step.solve().x).norm() <= 1e-15);
+  g.step.update_actuated(q);
+  CHECK(g.step.data().zeta.tail(4) == f.zeta.tail(4) && g.step.data().zeta[4] == 0.0 && g.step.data().zeta[5] == 0.0);
+  throws<ShapeError>([&] { g.step.update_actuated(VectorXd::Zero(3)); });
+  throws<ShapeError>([&] { g.step.update_actuated(q, VectorXd::Zero(3)); });
+  throws<NonFiniteError>([&] { g.step.update_actuated(VectorXd::Constant(8, NAN)); });
+  throws<NonFiniteError>([&] { g.step.update_actuated(q, VectorXd::Constant(2, INFINITY)); });
 }
 
 // Closed loop towards a fixed, reachable target (the pose at another configuration): the end effector
@@ -174,17 +207,6 @@ void check_limits(bool limits_in_level) {
   CHECK(at_limit > 400);
 }
 
-template <class E, class F>
-void throws(F&& f) {
-  bool thrown = false;
-  try {
-    f();
-  } catch (const E&) {
-    thrown = true;
-  }
-  CHECK(thrown);
-}
-
 void check_errors() {
   Fixture f(false);
   auto other = uvms();
@@ -220,13 +242,22 @@ void check_allocations(bool limits_in_level, bool redundancy) {
   const double dt = 0.01;
   f.ee->set_target(moving_target(f.T0, 0.0), Twist::Zero());
   f.step.step(f.zeta, zeta_u_dot);  // sizes the solver
+  const std::vector<int>& act = f.model->actuated_indices();
+  VectorXd q(f.step.n());
   long active = 0, locked = 0;
   const long before = aeroqp_test::allocations();
   for (int k = 1; k <= 3000; ++k) {
     const double t = 3.0 * k * dt;
     f.ee->set_target(moving_target(f.T0, t), Twist::Zero());
     zeta_u_dot << 0.02 * std::sin(t), 0.02 * std::cos(t);
-    const hqp::Results& r = f.step.step(f.zeta, zeta_u_dot);
+    if (k % 2 == 0) {
+      f.step.step(f.zeta, zeta_u_dot);
+    } else {  // the same cycle from the actuated and non-actuated coordinates
+      for (int j = 0; j < q.size(); ++j) q[j] = f.zeta[act[j]];
+      f.step.update_actuated(q, f.zeta.segment(4, 2));
+      f.step.solve(zeta_u_dot);
+    }
+    const hqp::Results& r = f.step.results();
     for (auto a : r.active) active += a != 0;
     for (auto a : r.bound_active) active += a != 0;
     locked += static_cast<long>(r.locked.size());
@@ -245,6 +276,7 @@ void check_allocations(bool limits_in_level, bool redundancy) {
 int main() {
   check_against_problem(false);
   check_against_problem(true);
+  check_update_actuated();
   check_convergence();
   check_limits(false);
   check_limits(true);

@@ -17,6 +17,21 @@ every task updated from it, their full-model Jacobians and velocity-level target
 hierarchy in place, the non-actuated velocities ``zeta_u_dot`` (n_dof - n,; None: zero) moved to the
 right-hand side by the solver (seed 000 eq 12), and the strict HQP solved. It allocates nothing once sized.
 
+The form for a fast loop (e.g. 1 kHz) takes what the robot measures and writes into a buffer of its own::
+
+    v = np.empty(step.n)                  # the command buffer, reused every cycle
+    while running:
+        step.track(ee, T_world_target, q, zeta_u, None, v)  # q: actuated coordinates (n,); zeta_u: pitch, roll
+        send(v)                          # v holds this cycle's command until the next step writes it
+
+``step_actuated(q, zeta_u=None, zeta_u_dot=None, out=None)`` is ``step`` at the zeta made of the actuated
+coordinates q (``robot.actuated_indices`` order) and the non-actuated ones zeta_u (None: zero), without
+assembling zeta in Python; ``track(task, T_world_desired, q, zeta_u=None, zeta_u_dot=None, out=None)`` sets
+an end-effector target first, in the same call; ``out`` (``step``, ``step_actuated``, ``track``, ``solve``) is
+a writable contiguous float64 (n,) array that receives the command and is returned itself, so a cycle
+allocates no array. Pass the arguments positionally in a fast loop: pybind11 looks a keyword up by interning
+its name, ~0.1-0.2 us per argument.
+
 A level is a sequence of:
 
 - tasks of :mod:`aeroqp.tasks` (C++, the fast path) built on the same robot;
@@ -230,9 +245,13 @@ class ControlStep:
         self._levels.append(items)
         if self._python_tasks:
             self.step = self._step_with_python_tasks  # type: ignore[method-assign]
+            self.step_actuated = self._step_actuated_with_python_tasks  # type: ignore[method-assign]
+            self.track = self._track_with_python_tasks  # type: ignore[method-assign]
         else:
-            # One call per cycle: the instance attribute is the C++ method itself (no Python frame between).
+            # One call per cycle: the instance attributes are the C++ methods themselves (no Python frame).
             self.step = self._core.step  # type: ignore[method-assign]
+            self.step_actuated = self._core.step_actuated  # type: ignore[method-assign]
+            self.track = self._core.track  # type: ignore[method-assign]
         return level
 
     def _configure_limits(self, limits: Limits) -> None:
@@ -281,17 +300,67 @@ class ControlStep:
         self._core.set_reference(task, reference, rate)
 
     # ---- every cycle -----------------------------------------------------------------------------------
-    def step(self, zeta: Any, zeta_u_dot: Any = None) -> np.ndarray:
-        """One control cycle at configuration zeta (n_dof,) with the non-actuated velocities zeta_u_dot
-        (n_dof - n,; None: zero): returns the actuated velocity command zeta_c_dot (n,)."""
-        return self._core.step(zeta, zeta_u_dot)
+    def step(self, zeta: Any, zeta_u_dot: Any = None, out: np.ndarray | None = None) -> np.ndarray:
+        """One control cycle at configuration zeta (n_dof,; m, rad) with the non-actuated velocities
+        zeta_u_dot (n_dof - n,; m/s, rad/s; None: zero): returns the actuated velocity command zeta_c_dot
+        (n,; m/s, rad/s).
 
-    def _step_with_python_tasks(self, zeta: Any, zeta_u_dot: Any = None) -> np.ndarray:
+        out: optional writable, contiguous float64 array (n,) that receives the command and is returned
+        itself (nothing allocated: the 1 kHz form); it holds this cycle's command until the next call that
+        writes it. Without it every call returns a new array."""
+        return self._core.step(zeta, zeta_u_dot, out)
+
+    def step_actuated(
+        self, q: Any, zeta_u: Any = None, zeta_u_dot: Any = None, out: np.ndarray | None = None
+    ) -> np.ndarray:
+        """One control cycle from the actuated coordinates q (n,; m, rad, ``robot.actuated_indices`` order:
+        x, y, z, yaw, then the arm joints) and the non-actuated ones zeta_u (n_dof - n,; rad, e.g. the
+        measured pitch and roll; None: zero), as :meth:`step` at the zeta they make, without assembling it.
+        zeta_u_dot and out as for :meth:`step`."""
+        return self._core.step_actuated(q, zeta_u, zeta_u_dot, out)
+
+    def track(
+        self,
+        task: _core.EndEffectorConfiguration,
+        T_world_desired: Any,
+        q: Any,
+        zeta_u: Any = None,
+        zeta_u_dot: Any = None,
+        out: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """One end-effector tracking cycle in one call: :meth:`set_pose_target` (task, T_world_desired (4, 4);
+        zero twist) then :meth:`step_actuated` (q, zeta_u, zeta_u_dot, out). With a twist feed-forward, call
+        the two."""
+        return self._core.track(task, T_world_desired, q, zeta_u, zeta_u_dot, out)
+
+    def _step_with_python_tasks(self, zeta: Any, zeta_u_dot: Any = None, out: np.ndarray | None = None) -> np.ndarray:
         core = self._core
         core.update(zeta)
+        return self._solve_with_python_tasks(zeta_u_dot, out)
+
+    def _step_actuated_with_python_tasks(
+        self, q: Any, zeta_u: Any = None, zeta_u_dot: Any = None, out: np.ndarray | None = None
+    ) -> np.ndarray:
+        self._core.update_actuated(q, zeta_u)
+        return self._solve_with_python_tasks(zeta_u_dot, out)
+
+    def _track_with_python_tasks(
+        self,
+        task: _core.EndEffectorConfiguration,
+        T_world_desired: Any,
+        q: Any,
+        zeta_u: Any = None,
+        zeta_u_dot: Any = None,
+        out: np.ndarray | None = None,
+    ) -> np.ndarray:
+        self._core.set_pose_target(task, T_world_desired)
+        return self._step_actuated_with_python_tasks(q, zeta_u, zeta_u_dot, out)
+
+    def _solve_with_python_tasks(self, zeta_u_dot: Any, out: np.ndarray | None) -> np.ndarray:
+        core = self._core
         for task in self._python_tasks:
             task._write(core)
-        return core.solve(zeta_u_dot)
+        return core.solve(zeta_u_dot, out)
 
     @property
     def results(self) -> _core.HqpResults:

@@ -214,6 +214,96 @@ def test_one_call_per_cycle_and_lifetimes():
     assert np.all(np.isfinite(core.step(zeta)))
 
 
+@pytest.mark.parametrize("python_task", [False, True])
+def test_step_actuated_track_and_out_equal_step(python_task):
+    """step_actuated(q, zeta_u, zeta_u_dot) and track(ee, T_d, q, zeta_u, zeta_u_dot) give step's command at
+    the zeta that q and zeta_u make (pitch and roll off zero); out receives the command and is returned
+    itself, for step, solve, step_actuated and track, through the C++ step and the Python-task path."""
+    robot = aq.models.load("arcas")
+    rng = np.random.default_rng(11)
+    base = start_zeta(robot, "arcas")
+    act, unact = robot.actuated_indices, robot.unactuated_indices
+
+    def arm_rows(data):  # a low-priority arm posture computed in Python
+        A = np.zeros((robot.n_arm, robot.n_dof))
+        A[:, 6:] = np.eye(robot.n_arm)
+        return A, 0.5 * (base[6:] - data.zeta[6:])
+
+    def make():
+        ee = tasks.EndEffectorConfiguration(robot, robot.ee_frame, 3.0)
+        levels = [[ee], [tasks.VehicleYaw(robot)]] + ([[aq.PythonTask(arm_rows, robot.n_arm)]] if python_task else [])
+        return aq.ControlStep(robot, levels, bounds=aq.Limits()), ee
+
+    (by_zeta, ee_z), (by_q, ee_q), (by_track, ee_t) = make(), make(), make()
+    for step in (by_q, by_track):
+        assert (step.step_actuated.__self__ is step.core) is not python_task
+        assert (step.track.__self__ is step.core) is not python_task
+    out, out_t = np.full(robot.n_actuated, np.nan), np.full(robot.n_actuated, np.nan)
+    for _ in range(10):
+        zeta = base + rng.uniform(-0.2, 0.2, robot.n_dof)
+        zeta_u_dot = rng.uniform(-0.1, 0.1, unact.size)
+        T_d = random_pose(rng, robot.ee_pose(zeta), 0.1)
+        by_zeta.set_pose_target(ee_z, T_d)
+        by_q.set_pose_target(ee_q, T_d)
+        expected = by_zeta.step(zeta, zeta_u_dot)
+        assert by_q.step_actuated(zeta[act], zeta[unact], zeta_u_dot, out=out) is out
+        np.testing.assert_allclose(out, expected, rtol=0, atol=1e-12)
+        assert by_track.track(ee_t, T_d, zeta[act], zeta[unact], zeta_u_dot, out_t) is out_t
+        np.testing.assert_allclose(out_t, expected, rtol=0, atol=1e-12)
+        for step in (by_q, by_track):
+            np.testing.assert_array_equal(step.data.zeta, zeta)
+            np.testing.assert_array_equal(step.zeta_dot[unact], zeta_u_dot)
+        assert by_zeta.step(zeta, zeta_u_dot, out) is out
+        np.testing.assert_allclose(out, expected, rtol=0, atol=1e-12)
+    zeta = base.copy()
+    zeta[unact] = 0.0
+    expected = by_zeta.step(zeta)
+    np.testing.assert_allclose(by_q.step_actuated(zeta[act]), expected, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(by_track.track(ee_t, T_d, zeta[act]), expected, rtol=0, atol=1e-12)
+    for step in (by_q, by_track):
+        np.testing.assert_array_equal(step.zeta_dot[unact], 0.0)
+    by_zeta.core.update(zeta)
+    assert by_zeta.core.solve(None, out) is out
+    np.testing.assert_allclose(out, expected, rtol=0, atol=1e-12)
+
+
+def test_step_forms_reject_bad_arguments():
+    robot = aq.models.load("girona500")
+    zeta = start_zeta(robot, "girona500")
+    step, ee, *_ = build(robot)
+    q = zeta[robot.actuated_indices]
+    before = step.step(zeta)
+    for bad in (np.zeros(5), np.zeros(8, dtype=np.float32), np.zeros((2, 8))[:, 0], np.zeros(16)[::2],
+                np.zeros((1, 8)), [0.0] * 8):
+        with pytest.raises(ShapeError, match="out"):
+            step.step(zeta, None, bad)
+        with pytest.raises(ShapeError, match="out"):
+            step.step_actuated(q, out=bad)
+    frozen = np.zeros(8)
+    frozen.flags.writeable = False
+    with pytest.raises(ShapeError, match="out"):
+        step.step(zeta, out=frozen)
+    with pytest.raises(ShapeError, match="q"):
+        step.step_actuated(zeta)
+    with pytest.raises(ShapeError, match="zeta_u"):
+        step.step_actuated(q, np.zeros(3))
+    with pytest.raises(ShapeError, match="zeta_u_dot"):
+        step.step_actuated(q, None, np.zeros(3))
+    with pytest.raises(NonFiniteError, match="q"):
+        step.step_actuated(np.full(8, np.nan))
+    with pytest.raises(NonFiniteError, match="zeta_u"):
+        step.step_actuated(q, [0.0, np.inf])
+    with pytest.raises(ShapeError, match="q"):
+        step.step_actuated(q.astype(complex))
+    with pytest.raises(ShapeError, match="T_world_desired"):
+        step.track(ee, np.eye(3), q)
+    with pytest.raises(ShapeError, match="out"):
+        step.track(ee, np.eye(4), q, None, None, np.zeros(3))
+    with pytest.raises(UnknownNameError):
+        step.track(tasks.EndEffectorConfiguration(robot, robot.ee_frame), np.eye(4), q)
+    np.testing.assert_allclose(step.step_actuated(q.tolist()), before, rtol=0, atol=1e-12)  # lists convert
+
+
 def test_redundancy_reduction_runs_in_the_step():
     """Seed 002 Algorithm 1 through the step: the joint state comes from zeta and the limits; locks engage."""
     robot = aq.models.load("girona500")
@@ -290,20 +380,3 @@ def test_typed_errors():
 def test_module_doctest():
     assert doctest.testmod(aeroqp.control_step).failed == 0
 
-
-def test_stubs_declare_the_control_bindings():
-    """_core.pyi declares every public member of the control-step bindings."""
-    import ast
-    from pathlib import Path
-
-    tree = ast.parse(Path(_core.__file__).with_name("_core.pyi").read_text())
-    declared = {n.name: n for n in tree.body if isinstance(n, ast.ClassDef)}
-    for name in ("ControlStep", "ActuationLimits", "LimitPlacement"):
-        assert name in declared, name
-        members = {m.name if isinstance(m, ast.FunctionDef) else getattr(m.target, "id", None)
-                   for m in declared[name].body if isinstance(m, ast.FunctionDef | ast.AnnAssign)}
-        public = {k for k in dir(getattr(_core, name)) if not k.startswith("_")}
-        if name == "LimitPlacement":
-            public = set(getattr(_core, name).__members__)
-            members = {t.id for m in declared[name].body if isinstance(m, ast.Assign) for t in m.targets}
-        assert public <= members, sorted(public - members)

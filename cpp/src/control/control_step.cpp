@@ -30,6 +30,7 @@ ControlStep::ControlStep(std::shared_ptr<const kinematics::Model> model, const h
   q_upper_.setZero(n());
   zero_u_.setZero(model_->n_dof() - n());
   zeta_dot_.setZero(model_->n_dof());
+  zeta_.setZero(model_->n_dof());
 }
 
 int ControlStep::add_level() { return problem_.add_level(); }
@@ -187,5 +188,18 @@ const hqp::Results& ControlStep::step(const Eigen::Ref<const Eigen::VectorXd>& z
 }
 
 const hqp::Results& ControlStep::step(const Eigen::Ref<const Eigen::VectorXd>& zeta) { return step(zeta, zero_u_); }
+
+void ControlStep::update_actuated(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                  const Eigen::Ref<const Eigen::VectorXd>& zeta_u) {
+  tasks::require_vector("q", q, n());
+  tasks::require_vector("zeta_u", zeta_u, zero_u_.size());
+  const std::vector<int>& act = model_->actuated_indices();
+  const std::vector<int>& unact = model_->unactuated_indices();
+  for (int j = 0; j < n(); ++j) zeta_[act[static_cast<std::size_t>(j)]] = q[j];
+  for (std::size_t k = 0; k < unact.size(); ++k) zeta_[unact[k]] = zeta_u[static_cast<Eigen::Index>(k)];
+  update(zeta_);
+}
+
+void ControlStep::update_actuated(const Eigen::Ref<const Eigen::VectorXd>& q) { update_actuated(q, zero_u_); }
 
 }  // namespace aeroqp::control

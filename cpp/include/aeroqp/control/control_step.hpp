@@ -132,6 +132,14 @@ class ControlStep {
                            const Eigen::Ref<const Eigen::VectorXd>& zeta_u_dot);
   /// step(zeta, 0): no non-actuated motion.
   const hqp::Results& step(const Eigen::Ref<const Eigen::VectorXd>& zeta);
+  /// update() at the zeta made of the actuated coordinates q (n: m and rad, the order of
+  /// Model::actuated_indices(), e.g. x, y, z, yaw and the arm joints) and the non-actuated ones zeta_u
+  /// (n_dof - n, Model::unactuated_indices() order, e.g. the measured pitch and roll in rad): what a
+  /// controller reads from its encoders and navigation, without assembling zeta (then solve()). ShapeError /
+  /// NonFiniteError naming q or zeta_u.
+  void update_actuated(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& zeta_u);
+  /// update_actuated(q, 0): the non-actuated coordinates at zero.
+  void update_actuated(const Eigen::Ref<const Eigen::VectorXd>& q);
 
   const hqp::Results& results() const { return solver_.results(); }
   /// The actuated velocity command zeta_c_dot of the last solve (n, order of Model::actuated_indices()).
@@ -163,6 +171,7 @@ class ControlStep {
   std::vector<bool> is_vehicle_;
   Eigen::VectorXd q_, q_lower_, q_upper_;  ///< seed 002 Algorithm 1 joint state (redundancy reduction on)
   Eigen::VectorXd zero_u_, zeta_dot_;
+  Eigen::VectorXd zeta_;  ///< update_actuated's zeta
 };
 
 }  // namespace aeroqp::control

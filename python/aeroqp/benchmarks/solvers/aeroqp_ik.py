@@ -1,10 +1,14 @@
 """aeroqp through its one-call control step, ``aq.ControlStep`` (kinematics, C++ tasks and the strict HQP).
 
-Per step, two calls into C++: the end-effector target (``ControlStep.set_pose_target``), then
-``ControlStep.step(zeta)``, which runs the forward kinematics of zeta = [x, y, z, yaw, 0, 0, q_arm], updates
-the C++ tasks of :mod:`aeroqp.tasks` (end-effector configuration with quaternion error, vehicle yaw, arm
-posture: full-model Jacobians and velocity-level targets) and the actuation limits, writes them into the
-hierarchy in place and solves, with the GIL released. The joint position and velocity limits are
+Per step, one call into C++, ``ControlStep.track(ee, T_world_target, q, None, None, v)``: it sets the
+end-effector target, assembles zeta = [x, y, z, yaw, 0, 0, q_arm] from the actuated coordinates q (roll and
+pitch are passive, at zero here), runs the forward kinematics, updates the C++ tasks of :mod:`aeroqp.tasks`
+(end-effector configuration with quaternion error, vehicle yaw, arm posture: full-model Jacobians and
+velocity-level targets) and the actuation limits, writes them into the hierarchy in place and solves, with
+the GIL released, then writes the command into the adapter's buffer v and returns it (the public 1 kHz form
+of :mod:`aeroqp.control_step`: no array allocated per step; v holds this step's command until the next
+step, which is all the harness needs). Arguments are positional: pybind11 looks keyword names up by
+interning strings, which costs more than the rest of the call. The joint position and velocity limits are
 ``aq.Limits`` with the benchmark's numbers: ``clamp(g (lower - q), -vmax, vmax) <= v <= min(vmax, g (upper -
 q))`` with g = LIMIT_GAIN / dt, the bounds of :func:`aeroqp.benchmarks.problem.position_limit_bounds` while q is within
 its limits (always here); by default hard variable bounds above EE > yaw > posture (``limits="bounds"``),
@@ -46,8 +50,6 @@ class AeroqpIK:
             raise UnknownNameError(f"limits: unknown placement {limits!r}; known: {', '.join(LIMIT_PLACEMENTS)}")
         self.problem = problem
         robot = aq.models.load(problem.robot)
-        self.actuated = robot.actuated_indices
-        self.zeta = np.zeros(robot.n_dof)
         self.ee = tasks.EndEffectorConfiguration(robot, robot.ee_frame, P.GAIN_EE_PER_S)
         yaw = tasks.VehicleYaw(robot, P.GAIN_YAW_PER_S)
         posture = tasks.ArmPosture(robot, P.GAIN_POSTURE_PER_S)
@@ -62,12 +64,13 @@ class AeroqpIK:
         step.set_gain_scale(self.ee, [1.0, 1.0, 1.0, *[ROTATION_GAIN_SCALE] * 3])
         self.control = step
         self.core = step.core
+        self.v = np.empty(problem.n)
+        self._track = step.core.track
 
     def step(self, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarray:
-        """Actuated velocities v (n,; m/s, rad/s) at configuration q (n,; peer order), target pose (4 x 4, m)."""
-        self.zeta[self.actuated] = q
-        self.core.set_pose_target(self.ee, T_world_target)
-        return self.core.step(self.zeta)
+        """Actuated velocities v (n,; m/s, rad/s) at configuration q (n,; peer order = actuated order), target
+        pose (4 x 4, m); v is the adapter's buffer, overwritten by the next step."""
+        return self._track(self.ee, T_world_target, q, None, None, self.v)
 
 
 def make(problem: Problem, limits: str = "bounds") -> AeroqpIK:
