@@ -45,23 +45,32 @@ void bind_kinematics(py::module_& m) {
            py::arg("T_parent_joint") = Eigen::Matrix4d::Identity(), py::arg("axis") = Eigen::Vector3d::UnitZ(),
            py::arg("lower") = -std::numeric_limits<double>::infinity(),
            py::arg("upper") = std::numeric_limits<double>::infinity(),
-           py::arg("velocity_limit") = std::numeric_limits<double>::infinity())
-      .def_readwrite("name", &JointSpec::name)
-      .def_readwrite("type", &JointSpec::type)
-      .def_readwrite("T_parent_joint", &JointSpec::T_parent_joint)
-      .def_readwrite("axis", &JointSpec::axis)
-      .def_readwrite("lower", &JointSpec::lower)
-      .def_readwrite("upper", &JointSpec::upper)
-      .def_readwrite("velocity_limit", &JointSpec::velocity_limit);
+           py::arg("velocity_limit") = std::numeric_limits<double>::infinity(),
+           "A joint named `name` of `type`, placed at T_parent_joint (4 x 4, m) in the output frame of the "
+           "previous joint (the vehicle frame for the first), moving about / along `axis` (3,; unit vector in "
+           "the joint frame), with position limits lower <= q <= upper (rad or m) and |q_dot| <= "
+           "velocity_limit (rad/s or m/s).")
+      .def_readwrite("name", &JointSpec::name, "Joint name (str, unique in the model).")
+      .def_readwrite("type", &JointSpec::type, "JointType: Revolute, Prismatic or Fixed.")
+      .def_readwrite("T_parent_joint", &JointSpec::T_parent_joint,
+                     "Joint frame in the previous joint's output frame (4 x 4; m).")
+      .def_readwrite("axis", &JointSpec::axis, "Motion axis in the joint frame (3,; unit vector).")
+      .def_readwrite("lower", &JointSpec::lower, "Lower position limit (rad or m; -inf: none).")
+      .def_readwrite("upper", &JointSpec::upper, "Upper position limit (rad or m; +inf: none).")
+      .def_readwrite("velocity_limit", &JointSpec::velocity_limit,
+                     "Velocity limit |q_dot| (rad/s or m/s, > 0; +inf: none).");
 
   py::class_<FrameSpec>(m, "FrameSpec", "A named frame fixed to a joint's output (joint -1 = vehicle).")
       .def(py::init([](std::string name, int joint, const Eigen::Matrix4d& T_joint_frame) {
              return FrameSpec{std::move(name), joint, T_joint_frame};
            }),
-           py::arg("name"), py::arg("joint") = -1, py::arg("T_joint_frame") = Eigen::Matrix4d::Identity())
-      .def_readwrite("name", &FrameSpec::name)
-      .def_readwrite("joint", &FrameSpec::joint)
-      .def_readwrite("T_joint_frame", &FrameSpec::T_joint_frame);
+           py::arg("name"), py::arg("joint") = -1, py::arg("T_joint_frame") = Eigen::Matrix4d::Identity(),
+           "A frame named `name` fixed at T_joint_frame (4 x 4, m) in the output frame of joint `joint` "
+           "(index into the joint list; -1: the vehicle body).")
+      .def_readwrite("name", &FrameSpec::name, "Frame name (str, unique in the model).")
+      .def_readwrite("joint", &FrameSpec::joint, "Index of the joint the frame is fixed to (-1: the vehicle).")
+      .def_readwrite("T_joint_frame", &FrameSpec::T_joint_frame,
+                     "The frame in its joint's output frame (4 x 4; m).");
 
   py::class_<Model, std::shared_ptr<Model>>(m, "KinematicsModel",
                                             "Constant vehicle-manipulator model (zeta = [p_V, yaw, pitch, "
@@ -73,7 +82,11 @@ void bind_kinematics(py::module_& m) {
            }),
            py::arg("joints"), py::arg("frames"),
            py::arg("actuated_vehicle") = std::vector<bool>{true, true, true, true, false, false},
-           py::arg("vehicle_frame") = "vehicle")
+           py::arg("vehicle_frame") = "vehicle",
+           "A model from its arm joints (list of JointSpec, serial) and frames (list of FrameSpec); "
+           "actuated_vehicle (6 flags: x, y, z, yaw, pitch, roll) marks the controlled vehicle DOF (arm joints "
+           "are always actuated); frame 0 is the vehicle body, named vehicle_frame. ModelError / BoundsError "
+           "on a bad chain.")
       .def_static(
           "from_dh",
           [](const Eigen::MatrixXd& dh, DHConvention convention, std::vector<JointType> joint_types,
@@ -101,24 +114,36 @@ void bind_kinematics(py::module_& m) {
           py::arg("upper") = Eigen::VectorXd(), py::arg("velocity_limit") = Eigen::VectorXd(),
           py::arg("joint_names") = std::vector<std::string>{}, py::arg("ee_frame") = "ee",
           py::arg("vehicle_frame") = "vehicle",
-          py::arg("actuated_vehicle") = std::vector<bool>{true, true, true, true, false, false})
-      .def_property_readonly("n_dof", &Model::n_dof)
-      .def_property_readonly("n_arm", &Model::n_arm)
-      .def_property_readonly("n_actuated", &Model::n_actuated)
-      .def_property_readonly("n_joints", &Model::n_joints)
-      .def_property_readonly("n_frames", &Model::n_frames)
-      .def_property_readonly("actuated_indices", [](const Model& mo) { return to_indices(mo.actuated_indices()); })
-      .def_property_readonly("unactuated_indices",
-                             [](const Model& mo) { return to_indices(mo.unactuated_indices()); })
-      .def_property_readonly("arm_joint_names", &Model::arm_joint_names)
-      .def_property_readonly("frame_names", &Model::frame_names)
-      .def_property_readonly("vehicle_frame", &Model::vehicle_frame)
-      .def_property_readonly("lower", &Model::lower)
-      .def_property_readonly("upper", &Model::upper)
-      .def_property_readonly("velocity_limit", &Model::velocity_limit)
-      .def("joint", &Model::joint, py::arg("i"))
-      .def("frame_id", &Model::frame_id, py::arg("name"))
-      .def("has_frame", &Model::has_frame, py::arg("name"))
+          py::arg("actuated_vehicle") = std::vector<bool>{true, true, true, true, false, false},
+          "A model from a Denavit-Hartenberg table dh (N x 4 rows [a, alpha, d, theta_offset]; m, rad) in the "
+          "standard or modified convention; joint_types per row (empty: all revolute); T_vehicle_base: DH frame "
+          "0 in the vehicle frame, T_flange_ee: the end effector in the last DH frame (4 x 4, m); lower, upper, "
+          "velocity_limit per row (N,; rad or m; empty: unbounded); frames vehicle_frame, base, link1..linkN "
+          "and ee_frame. See aeroqp/kinematics/model.hpp.")
+      .def_property_readonly("n_dof", &Model::n_dof, "Length of zeta: 6 vehicle DOF + n_arm.")
+      .def_property_readonly("n_arm", &Model::n_arm, "Number of movable arm joints.")
+      .def_property_readonly("n_actuated", &Model::n_actuated,
+                             "Number of actuated DOF (controlled vehicle DOF + n_arm): the solver's variables.")
+      .def_property_readonly("n_joints", &Model::n_joints, "Number of joints in the chain (fixed ones included).")
+      .def_property_readonly("n_frames", &Model::n_frames, "Number of named frames (the vehicle body included).")
+      .def_property_readonly(
+          "actuated_indices", [](const Model& mo) { return to_indices(mo.actuated_indices()); },
+          "Indices into zeta of the actuated DOF zeta_c (n_actuated,; int), seed 000 eq 5.")
+      .def_property_readonly(
+          "unactuated_indices", [](const Model& mo) { return to_indices(mo.unactuated_indices()); },
+          "Indices into zeta of the non-actuated DOF zeta_u (n_dof - n_actuated,; int), seed 000 eq 5.")
+      .def_property_readonly("arm_joint_names", &Model::arm_joint_names,
+                             "Names of the movable arm joints in zeta order (list of n_arm str).")
+      .def_property_readonly("frame_names", &Model::frame_names, "Names of every frame, index order (list of str).")
+      .def_property_readonly("vehicle_frame", &Model::vehicle_frame, "Name of frame 0, the vehicle body.")
+      .def_property_readonly("lower", &Model::lower, "Lower position limits of the arm joints (n_arm,; rad or m).")
+      .def_property_readonly("upper", &Model::upper, "Upper position limits of the arm joints (n_arm,; rad or m).")
+      .def_property_readonly("velocity_limit", &Model::velocity_limit,
+                             "Velocity limits of the arm joints (n_arm,; rad/s or m/s).")
+      .def("joint", &Model::joint, py::arg("i"), "The JointSpec of joint i (index into the joint list).")
+      .def("frame_id", &Model::frame_id, py::arg("name"),
+           "Index of the frame called name; UnknownNameError listing the known frames.")
+      .def("has_frame", &Model::has_frame, py::arg("name"), "Whether a frame called name exists.")
       .def(
           "frame_joint",
           [](const Model& mo, int f) {
@@ -135,10 +160,13 @@ void bind_kinematics(py::module_& m) {
           py::arg("frame"), "T_joint_frame (4 x 4): the frame in its joint's output frame.");
 
   py::class_<Data>(m, "KinematicsData", "Preallocated kinematics workspace of one KinematicsModel.")
-      .def(py::init<const Model&>(), py::arg("model"))
-      .def_readonly("zeta", &Data::zeta)
-      .def_readonly("T_euler", &Data::T_euler)
-      .def_property_readonly("T_world_vehicle", [](const Data& d) { return d.T_world_vehicle.matrix(); })
+      .def(py::init<const Model&>(), py::arg("model"), "A workspace sized for model (at zeta = 0 until updated).")
+      .def_readonly("zeta", &Data::zeta, "Configuration of the last update (n_dof,; m, rad).")
+      .def_readonly("T_euler", &Data::T_euler,
+                    "T(phi_V) of seed 000 eq 7 (3 x 3): omega_world = T_euler [yaw_dot, pitch_dot, roll_dot].")
+      .def_property_readonly(
+          "T_world_vehicle", [](const Data& d) { return d.T_world_vehicle.matrix(); },
+          "Vehicle pose of the last update (4 x 4; m), seed 000 eq 1.")
       .def(
           "frame_pose",
           [](const Data& d, int f) {

@@ -18,7 +18,9 @@ void bind_linalg(py::module_& m) {
       .def_readwrite("lambda_", &DampingSettings::lambda, "Constant damping factor lambda (dimensionless, >= 0).")
       .def_readwrite("lambda_max", &DampingSettings::lambda_max, "Variable mode: the damping at sigma_min = 0 (>= 0).")
       .def_readwrite("sigma_threshold", &DampingSettings::sigma_threshold, "Variable mode: the singular value below which damping starts (> 0).");
-  m.def("damping_factor", &damping_factor, py::arg("settings"), py::arg("sigma_min"));
+  m.def("damping_factor", &damping_factor, py::arg("settings"), py::arg("sigma_min"),
+        "The damping factor lambda (>= 0) that settings (DampingSettings) prescribe for the smallest singular "
+        "value sigma_min.");
   py::class_<DampedPseudoInverse>(m, "DampedPseudoInverse", "SVD-based damped / weighted pseudo-inverse.")
       .def(py::init<Eigen::Index, Eigen::Index>(), py::arg("rows"), py::arg("cols"))
       .def("set_metric", &DampedPseudoInverse::set_metric, py::arg("weights"),
