@@ -39,22 +39,21 @@ py::array_t<double> copy_vector(const Eigen::VectorXd& v) {
   return out;
 }
 
-/// Where step / solve put the command: the caller's `out` array (checked before the step runs, then written
-/// and returned itself: nothing allocated) or, for None, a new array.
+/// Where step / solve put the command: the caller's `out` array (checked before the step runs, mapped again
+/// once the GIL is back, then written and returned itself: nothing allocated) or, for None, a new array.
 class CommandOut {
  public:
   CommandOut(const ControlStep& s, const py::handle& out) : out_(out) {
-    if (!out.is_none()) data_ = output_vector(out, s.n(), "out").data();
+    if (!out.is_none()) output_vector(out, s.n(), "out");
   }
   py::object write(const ControlStep& s) const {
-    if (data_ == nullptr) return copy_vector(s.command());
-    Eigen::Map<Eigen::VectorXd>(data_, s.n()) = s.command();
+    if (out_.is_none()) return copy_vector(s.command());
+    output_vector(out_, s.n(), "out") = s.command();
     return py::reinterpret_borrow<py::object>(out_);
   }
 
  private:
   py::handle out_;
-  double* data_ = nullptr;
 };
 
 /// A 4 x 4 float64 pose from any NumPy layout (C- or F-ordered, strided) without going through a converted
