@@ -51,7 +51,8 @@ def _task(fdp, n: int, n_full: int):
             weight = np.abs(weight)
         return aq.Equality(A, _vector(fdp, m, bound=False), weight=weight)
     lower, upper = _vector(fdp, m, bound=True), _vector(fdp, m, bound=True)
-    if not rarely(fdp, 6) and all(isinstance(v, np.ndarray) and v.shape == (m,) for v in (lower, upper)):
+    real = all(isinstance(v, np.ndarray) and v.shape == (m,) and v.dtype.kind in "iuf" for v in (lower, upper))
+    if not rarely(fdp, 6) and real:  # ordered here only when real: min/max of complex or object data raise
         with np.errstate(all="ignore"):
             lower, upper = np.minimum(lower, upper), np.maximum(lower, upper)
     return aq.Inequality(A, lower, upper)
