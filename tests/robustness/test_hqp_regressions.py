@@ -63,6 +63,24 @@ def test_overflowing_rows_give_no_nan_residual(backend):
     assert h.results.level_status[0] != "satisfied" or residuals[0] == 0.0
 
 
+@pytest.mark.parametrize("backend", ["active_set", "recursion", "nsb", "activation", "cascade"])
+def test_row_whose_norm_overflows_is_not_reported_satisfied(backend):
+    """Found by the hqp fuzz target (2026-12-17): level 0 = [BIG, 0, 0, 0] x = 1 with BIG ~ DBL_MAX. Its row
+    norm overflowed at assembly (the square first), the level scale became +inf and any residual, 9e307 here,
+    passed as "satisfied". The scale now takes the overflow-free row norm, and an infinite scale vouches for
+    no nonzero residual."""
+    h = aq.HQP(4, backend=backend)
+    h.add_level([aq.Equality(np.array([[BIG, 0.0, 0.0, 0.0]]), [1.0])])
+    h.add_level([aq.Equality(np.eye(4), [0.5, 0.5, 0.5, 0.5])])
+    x = h.solve()
+    res = h.results
+    residual, scale = res.level_residuals[0], res.level_scales[0]
+    if res.level_status[0] == "satisfied":  # the documented rule, on a scale that could be evaluated
+        assert np.isfinite(scale) and residual <= 1e-6 * scale, (x, residual, scale)
+    if x[0] == 0.5:  # x left level 0 where level 1 wants it: BIG * 0.5 - 1 is half the level's scale
+        assert res.level_status[0] != "satisfied", (x, residual, scale)
+
+
 def test_huge_x_times_cancelling_rows_gives_the_true_residual():
     """x ~ 1e300 against rows (1, -1): the plain dot product overflows to inf - inf; the scaled one gives
     the exact residual."""

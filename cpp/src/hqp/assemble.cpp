@@ -52,6 +52,15 @@ double safe_dot(const Row& a, const VectorXd& y) {
   for (Index j = 0; j < y.size(); ++j) scaled += (a[j] / sa) * (y[j] / sy);
   return scaled * sa * sy;
 }
+/// |a| of an assembled row: the norm cached at assembly, or, when that overflowed (finite entries near
+/// DBL_MAX: their squares overflow), the norm accumulated without overflow (+inf only when it is > DBL_MAX).
+template <typename Row>
+double row_norm(const Row& a, double cached) {
+  if (cached < INFINITY) return cached;
+  NormAccumulator acc;
+  for (Index j = 0; j < a.size(); ++j) acc.add(a[j]);
+  return acc.value();
+}
 }  // namespace
 
 void setup_levels(const Problem& p, const Settings& s, Backend backend, Workspace& w) {
@@ -230,7 +239,7 @@ void fill_results(const Problem& p, const Settings& s, const Workspace& w, Resul
       const Index row = e.eq_begin + i;
       const double r = safe_dot(w.E.row(row), w.y) - w.f[row];
       eq.add(std::isnan(r) ? INFINITY : r);
-      row_size.add(w.E_norm[row] * y_norm);
+      row_size.add(row_norm(w.E.row(row), w.E_norm[row]) * y_norm);
       target.add(w.f[row]);
     }
     for (Index i = 0; i < e.in_rows; ++i) {
@@ -238,7 +247,7 @@ void fill_results(const Problem& p, const Settings& s, const Workspace& w, Resul
       const double v = safe_dot(w.C.row(row), w.y);
       const double viol = std::isnan(v) ? INFINITY : violation(v, w.lo[row], w.up[row]);
       in.add(viol);
-      row_size.add(w.C_norm[row] * y_norm);
+      row_size.add(row_norm(w.C.row(row), w.C_norm[row]) * y_norm);
       if (viol != 0.0 && !std::isnan(v)) target.add(v > w.up[row] ? w.up[row] : w.lo[row]);
       if (w.backend != Backend::Activation) {
         const double tol = s.slack_tol * (1.0 + w.C_norm[row]);
@@ -259,10 +268,11 @@ void fill_results(const Problem& p, const Settings& s, const Workspace& w, Resul
     const double residual = total.value(), scale = row_size.value() + target.value();
     res.level_residual[e.source] = residual;
     res.level_scale[e.source] = scale;
-    const double tol = s.satisfied_tol * scale;  // (an overflowed, infinite residual is never met)
+    // An overflowed, infinite residual is never met; an infinite scale vouches for no nonzero residual.
+    const double tol = s.satisfied_tol * scale;
     if (!(in.value() <= tol) || in.value() == INFINITY) {
       res.level_status[l] = LevelStatus::Infeasible;
-    } else if (!(residual <= tol) || residual == INFINITY) {
+    } else if (!(residual <= tol) || residual == INFINITY || (scale == INFINITY && residual != 0.0)) {
       res.level_status[l] = LevelStatus::BestEffort;
     } else {
       res.level_status[l] = LevelStatus::Satisfied;
