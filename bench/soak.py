@@ -13,12 +13,14 @@ and the joint limits are active: the inequality machinery works all along.
 
 Checked: no NaN, no growth of the resident memory, joint limits and velocity bounds satisfied with a
 violation that does not drift from the first window to the last; reported: the distribution (median,
-p99, p99.9, max) of the control-step time (wall clock, and the thread's CPU time), with the target
-p99.9 <= 3 x median. To tell where the tail comes from, every step also records its active-set iterations,
-the involuntary context switches of the thread during the call (getrusage: the OS preempted it), Python
-garbage collections, and the time of a fixed-cost reference call made right after it: a second, identical
-ControlStep solving the same configuration every cycle (same code, same size, same iterations each time),
-so the spread of its time is the machine's, not the solver's.
+p99, p99.9, max) of the solve time measured inside C++ (``results.solve_time_us``: the hierarchical solve
+alone, steady_clock, no Python, argument conversion or GIL in it) and of the whole control-step call timed
+from Python (wall clock, and the thread's CPU time), with the target p99.9 <= 3 x median for each. To tell
+where the tail comes from, every step also records its active-set iterations, the involuntary context
+switches of the thread during the call (getrusage: the OS preempted it), Python garbage collections, and
+the time of a fixed-cost reference call made right after it: a second, identical ControlStep solving the
+same configuration every cycle (same code, same size, same iterations each time), so the spread of its
+time is the machine's, not the solver's.
 
     python bench/soak.py --steps 1000000 --json out/soak.json
 """
@@ -98,7 +100,8 @@ class Controller:
         return angles, rates
 
     def step(self) -> tuple[np.ndarray, int, int]:
-        """One cycle; returns (x, control-step wall time in ns, its thread CPU time in ns)."""
+        """One cycle; returns (x, control-step wall time in ns, its thread CPU time in ns), both timed from
+        Python around the one ControlStep call."""
         self.control.set_pose_target(self.ee, *self.target(self.t))
         rates = self.passive_motion(self.t)[1]
         start, cpu = time.perf_counter_ns(), time.thread_time_ns()
@@ -120,10 +123,11 @@ class Reference:
         for _ in range(10):  # settle the warm start: the same active set and iterations every call
             self.control.step(self.zeta, self.rates)
 
-    def call(self) -> tuple[int, int]:
+    def call(self) -> tuple[int, int, float]:
+        """(wall ns, thread CPU ns) of the call timed from Python, and its C++ solve time in us."""
         start, cpu = time.perf_counter_ns(), time.thread_time_ns()
         self.control.step(self.zeta, self.rates)
-        return time.perf_counter_ns() - start, time.thread_time_ns() - cpu
+        return time.perf_counter_ns() - start, time.thread_time_ns() - cpu, self.control.results.solve_time_us
 
 
 def rss_mb() -> float:
@@ -134,6 +138,7 @@ def rss_mb() -> float:
 
 
 def percentiles(ns: np.ndarray) -> dict[str, float]:
+    """median, p99, p99.9, max and mean of times given in ns, in us."""
     us = ns / 1e3
     return {
         "median_us": float(np.median(us)),
@@ -161,6 +166,7 @@ def run(steps: int, warmup: int = 2000) -> dict:
     # Filled now (np.empty / np.zeros pages become resident only when first written, which would show as
     # RSS growth of the controller over the run).
     step_ns, step_cpu_ns, ref_ns, ref_cpu_ns = (np.full(steps, -1, dtype=np.int64) for _ in range(4))
+    solver_ns, ref_solver_ns = (np.full(steps, -1.0) for _ in range(2))  # C++ solve_time_us x 1e3
     iterations, preempted, ref_preempted, gc_steps = (np.full(steps, -1, dtype=np.int32) for _ in range(4))
     windows = []
     window = {"limit_violation": 0.0, "bound_violation": 0.0, "ee_error": 0.0, "best_effort": 0, "active": 0}
@@ -173,11 +179,13 @@ def run(steps: int, warmup: int = 2000) -> dict:
         gc_before, switches = collections[0], resource.getrusage(thread).ru_nivcsw
         x, step_ns[k], step_cpu_ns[k] = c.step()
         switches_mid = resource.getrusage(thread).ru_nivcsw
-        ref_ns[k], ref_cpu_ns[k] = ref.call()
+        results = c.control.results
+        solver_ns[k] = 1e3 * results.solve_time_us
+        iterations[k] = results.iterations
+        ref_ns[k], ref_cpu_ns[k], ref_solver_us = ref.call()
+        ref_solver_ns[k] = 1e3 * ref_solver_us
         ref_preempted[k] = resource.getrusage(thread).ru_nivcsw - switches_mid
         preempted[k] = switches_mid - switches
-        results = c.control.results
-        iterations[k] = results.iterations
         if not np.isfinite(x).all() or not np.isfinite(c.zeta).all():
             nan_steps += 1
             break
@@ -194,14 +202,18 @@ def run(steps: int, warmup: int = 2000) -> dict:
             rss.append(rss_mb())
     wall = time.perf_counter() - start_all
     done = len(windows) * WINDOW if nan_steps == 0 else k
-    step_ns, step_cpu_ns, ref_ns, ref_cpu_ns = (a[:done] for a in (step_ns, step_cpu_ns, ref_ns, ref_cpu_ns))
+    timed = (step_ns, step_cpu_ns, ref_ns, ref_cpu_ns, solver_ns, ref_solver_ns)
+    step_ns, step_cpu_ns, ref_ns, ref_cpu_ns, solver_ns, ref_solver_ns = (a[:done] for a in timed)
     counts = (iterations, preempted, ref_preempted, gc_steps)
     iterations, preempted, ref_preempted, gc_steps = (a[:done] for a in counts)
     solve = percentiles(step_ns)
     reference = percentiles(ref_ns)
+    solver = percentiles(solver_ns)
+    ref_solver = percentiles(ref_solver_ns)
     quiet = preempted == 0
     tail = _tail(step_ns, solve["median_us"] * 1e3)
     ref_tail = _tail(ref_ns, reference["median_us"] * 1e3)
+    solver_tail = _tail(solver_ns, solver["median_us"] * 1e3)
     typical_iterations = int(np.median(iterations))
     first, last = windows[0], windows[-1]
     second_half = rss[len(rss) // 2 :]
@@ -211,12 +223,19 @@ def run(steps: int, warmup: int = 2000) -> dict:
         "wall_seconds": round(wall, 1),
         "load_average": list(os.getloadavg()),
         "nan_steps": nan_steps,
+        "solver_cpp": solver,
         "solve": solve,
         "solve_thread_cpu": percentiles(step_cpu_ns),
         "solve_not_preempted": percentiles(step_ns[quiet]) if quiet.any() else {},
         "reference_fixed_cost": reference,
+        "reference_fixed_cost_solver_cpp": ref_solver,
         "reference_fixed_cost_thread_cpu": percentiles(ref_cpu_ns),
-        "timing_target": {"p99_9_over_median": solve["p99_9_us"] / solve["median_us"], "limit": 3.0},
+        "timing_target": {
+            "limit": 3.0,
+            "solver_cpp_p99_9_over_median": solver["p99_9_us"] / solver["median_us"],
+            "p99_9_over_median": solve["p99_9_us"] / solve["median_us"],
+            "reference_solver_cpp_p99_9_over_median": ref_solver["p99_9_us"] / ref_solver["median_us"],
+        },
         "tail": {
             "definition": "steps slower than 3 x the median step time",
             "steps": int(tail.sum()),
@@ -232,6 +251,10 @@ def run(steps: int, warmup: int = 2000) -> dict:
                 float((ref_preempted[ref_tail] > 0).mean()) if ref_tail.any() else 0.0
             ),
             "reference_p99_9_over_median": reference["p99_9_us"] / reference["median_us"],
+            "solver_cpp_tail_fraction": float(solver_tail.mean()),
+            "solver_cpp_more_iterations_than_median_fraction_of_tail": (
+                float((iterations[solver_tail] > typical_iterations).mean()) if solver_tail.any() else 0.0
+            ),
         },
         "iterations": {
             "median": typical_iterations,
@@ -240,6 +263,9 @@ def run(steps: int, warmup: int = 2000) -> dict:
             "max": int(iterations.max()),
             "step_time_median_us_by_iterations": {
                 int(i): float(np.median(step_ns[iterations == i]) / 1e3) for i in np.unique(iterations)
+            },
+            "solver_cpp_median_us_by_iterations": {
+                int(i): float(np.median(solver_ns[iterations == i]) / 1e3) for i in np.unique(iterations)
             },
         },
         "gc_collections": int(gc_steps.sum()),
@@ -269,7 +295,9 @@ def run(steps: int, warmup: int = 2000) -> dict:
     if quiet.any():
         q = report["solve_not_preempted"]
         report["timing_target"]["p99_9_over_median_not_preempted"] = q["p99_9_us"] / q["median_us"]
-    report["timing_target"]["met"] = report["timing_target"]["p99_9_over_median"] <= 3.0
+    target = report["timing_target"]
+    target["solver_cpp_met"] = target["solver_cpp_p99_9_over_median"] <= 3.0
+    target["met"] = target["p99_9_over_median"] <= 3.0
     report["passed"] = bool(
         nan_steps == 0
         and report["constraints"]["joint_limit_violation_max"] <= 1e-3

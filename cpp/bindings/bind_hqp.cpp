@@ -127,6 +127,9 @@ void bind_hqp(py::module_& m) {
       .def_readonly("manipulability", &Results::manipulability,
                     "Seed 002 eq 21 of the main task (with redundancy reduction on).")
       .def_readonly("iterations", &Results::iterations, "Sum of level_iterations.")
+      .def_readonly("solve_time_us", &Results::solve_time_us,
+                    "Wall-clock time of the C++ solve that filled these results (us, steady_clock; no Python, "
+                    "argument conversion or GIL in it).")
       .def_property_readonly(
           "status", [](const Results& r) { return std::string(to_string(r.status)); },
           "'solved', 'max_iterations' or 'numerical_failure'.")

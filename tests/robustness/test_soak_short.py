@@ -22,4 +22,7 @@ def test_short_soak():
     assert t["inequality_or_bound_active_fraction"] > 0.1  # the inequalities are exercised
     assert t["ee_position_error_max_last_window_m"] <= 2.0 * t["ee_position_error_max_first_window_m"] + 1e-3
     assert report["rss_mb"]["growth_second_half"] <= 2.0
+    # the solve timed inside C++ is part of the Python-timed call, so it is shorter at every percentile
+    solver, step = report["solver_cpp"], report["solve"]
+    assert 0.0 < solver["median_us"] < step["median_us"] and solver["p99_us"] <= step["p99_us"]
     assert report["passed"]

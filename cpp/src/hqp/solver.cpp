@@ -1,5 +1,7 @@
 #include "aeroqp/hqp/solver.hpp"
 
+#include <chrono>
+
 #include "aeroqp/errors.hpp"
 #include "internal.hpp"
 
@@ -53,6 +55,7 @@ void Solver::setup(const Problem& p) {
 }
 
 const Results& Solver::solve(const Problem& p) {
+  const auto start = std::chrono::steady_clock::now();
   if (needs_setup(p)) setup(p);
   validate(settings, p.n());
   if (work_.backend == Backend::Cascade && settings.damping.mode == linalg::DampingMode::Variable) {
@@ -87,6 +90,7 @@ const Results& Solver::solve(const Problem& p) {
     results_.status = SolveStatus::NumericalFailure;
   }
   detail::fill_results(p, settings, work_, results_);
+  results_.solve_time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   return results_;
 }
 

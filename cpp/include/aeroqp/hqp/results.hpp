@@ -36,6 +36,9 @@ struct Results {
   std::vector<Index> locked;              ///< variables locked by seed 002 Algorithm 1 this cycle
   double manipulability = 0.0;            ///< seed 002 eq 21 of the main task (redundancy reduction on)
   int iterations = 0;                     ///< sum of level_iterations
+  /// Wall-clock time of the Solver::solve call that filled these results, microseconds (steady_clock, from
+  /// entry to return: setup if it ran, assembly, the backend and the result fill).
+  double solve_time_us = 0.0;
   SolveStatus status = SolveStatus::Solved;
   Backend backend = Backend::ActiveSet;   ///< the backend that ran
 };
