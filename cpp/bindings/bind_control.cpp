@@ -2,10 +2,15 @@
 // ActuationLimits. The step shares ownership of its KinematicsModel (a shared_ptr holder); each task added
 // to it is kept alive by the step (py::keep_alive), so no raw pointer outlives its Python owner. update,
 // update_actuated, solve, step, step_actuated and track release the GIL; their array arguments are mapped
-// without copies (arrays.hpp) and the command goes into the caller's `out` array when one is given.
+// without copies (arrays.hpp) and the command goes into the caller's `out` array when one is given. track,
+// the one call per cycle of a tracking loop, is a CPython fast call without pybind11's dispatcher.
 #include <cstring>
+#include <string>
 
 #include <pybind11/numpy.h>
+#ifdef __GLIBCXX__
+#include <cxxabi.h>
+#endif
 
 #include "aeroqp/control/control_step.hpp"
 #include "aeroqp/errors.hpp"
@@ -116,6 +121,83 @@ Eigen::VectorXd optional_vector(const py::handle& obj, const char* what) {
   py::object keep;
   return input_vector(obj, keep, what);
 }
+
+// ControlStep.track, the one call per cycle of a tracking loop, as a METH_FASTCALL | METH_KEYWORDS builtin
+// wrapped in an instance method (what pybind11 itself builds, minus its dispatcher: no overload resolution,
+// argument vectors or loader state, ~1k instructions a call). Same parameters, defaults, errors and result
+// as a pybind11 binding: a wrong Python type raises TypeError "track(): incompatible function arguments",
+// the kernel's errors their aeroqp.errors class (pybind11's registered translators).
+constexpr const char* kTrackParams[] = {"self", "task", "T_world_desired", "q", "zeta_u", "zeta_u_dot", "out"};
+constexpr Py_ssize_t kTrackArgs = 7, kTrackRequired = 4;
+constexpr const char* kTrackDoc =
+    "track($self, task, T_world_desired, q, zeta_u=None, zeta_u_dot=None, out=None)\n--\n\n"
+    "set_pose_target(task, T_world_desired) (an EndEffectorConfiguration of this step; 4 x 4; m; zero twist) "
+    "then step_actuated(q, zeta_u, zeta_u_dot, out): one end-effector tracking cycle in one call. Returns "
+    "zeta_c_dot (n,: m/s, rad/s), in out when given (a writable contiguous float64 (n,) array, returned itself), "
+    "else a new array.";
+
+[[noreturn]] void bad_track_call(const std::string& why) {
+  throw py::type_error("track(): incompatible function arguments: " + why);
+}
+
+/// args[0..nargs) positional, then one per name of kwnames; the optional ones default to None.
+void parse_track_args(PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames, py::handle (&a)[kTrackArgs]) {
+  if (nargs > kTrackArgs) {
+    bad_track_call("takes at most " + std::to_string(kTrackArgs - 1) + " arguments");
+  }
+  for (Py_ssize_t i = 0; i < nargs; ++i) a[i] = args[i];
+  const Py_ssize_t nkw = kwnames == nullptr ? 0 : PyTuple_GET_SIZE(kwnames);
+  for (Py_ssize_t k = 0; k < nkw; ++k) {
+    PyObject* name = PyTuple_GET_ITEM(kwnames, k);
+    Py_ssize_t i = 1;
+    while (i < kTrackArgs && PyUnicode_CompareWithASCIIString(name, kTrackParams[i]) != 0) ++i;
+    if (i == kTrackArgs) {
+      bad_track_call("unexpected keyword argument '" + py::str(name).cast<std::string>() + "'");
+    }
+    if (a[i]) bad_track_call(std::string("multiple values for argument '") + kTrackParams[i] + "'");
+    a[i] = args[nargs + k];
+  }
+  for (Py_ssize_t i = 0; i < kTrackRequired; ++i) {
+    if (!a[i]) bad_track_call(std::string("missing argument '") + kTrackParams[i] + "'");
+  }
+  for (Py_ssize_t i = kTrackRequired; i < kTrackArgs; ++i) {
+    if (!a[i]) a[i] = Py_None;
+  }
+}
+
+/// The bound C++ object of `h` (exact type or a subclass; not None), else TypeError naming the argument.
+/// The registered type is looked up once (pybind11's own caster looks it up in its type maps every call).
+template <class T>
+T& bound(const py::handle& h, const char* what, const char* type) {
+  static const py::detail::type_info* const registered = py::detail::get_type_info(typeid(T), true);
+  py::detail::type_caster_generic caster(registered);
+  if (!caster.load(h, false) || caster.value == nullptr) {
+    bad_track_call(std::string(what) + ": expected " + type + ", got " +
+                   py::str(py::type::handle_of(h).attr("__name__")).cast<std::string>());
+  }
+  return *static_cast<T*>(caster.value);
+}
+
+PyObject* track_fastcall(PyObject* /*unbound*/, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
+  try {
+    py::handle a[kTrackArgs];
+    parse_track_args(args, nargs, kwnames, a);
+    ControlStep& s = bound<ControlStep>(a[0], "self", "ControlStep");
+    auto& task = bound<tasks::EndEffectorConfiguration>(a[1], "task", "EndEffectorConfiguration");
+    s.set_pose_target(task, pose_matrix(a[2], "T_world_desired"));
+    return step_actuated(s, a[3], a[4], a[5], a[6]).release().ptr();
+  } catch (py::error_already_set& e) {
+    e.restore();
+    return nullptr;
+#ifdef __GLIBCXX__
+  } catch (abi::__forced_unwind&) {  // thread cancellation must unwind on (as in pybind11's dispatcher)
+    throw;
+#endif
+  } catch (...) {
+    py::detail::try_translate_exceptions();
+    return nullptr;
+  }
+}
 }  // namespace
 
 void bind_control(py::module_& m) {
@@ -164,10 +246,11 @@ void bind_control(py::module_& m) {
                              "Velocity upper bounds of the last update (n_actuated,; rad/s or m/s).");
 
   const auto ref = py::return_value_policy::reference_internal;
-  py::class_<ControlStep>(m, "ControlStep",
+  py::class_<ControlStep> control_step(m, "ControlStep",
                           "Kinematics + tasks + hierarchy + solver workspace: step(zeta, zeta_u_dot) updates "
                           "the kinematics and every task, writes them into the hierarchy in place and solves "
-                          "(allocation-free once sized, GIL released). See aeroqp/control/control_step.hpp.")
+                          "(allocation-free once sized, GIL released). See aeroqp/control/control_step.hpp.");
+  control_step
       .def(py::init([](const py::object& model, const hqp::Settings& settings) {
              return new ControlStep(shared_model(model), settings);
            }),
@@ -366,17 +449,6 @@ void bind_control(py::module_& m) {
            "coordinates q (n,: m, rad; actuated_indices order) and the non-actuated ones zeta_u (n_dof - n,: "
            "rad; None: zero), without assembling zeta. Returns zeta_c_dot (n,: m/s, rad/s), in out when given "
            "(as for step), else a new array.")
-      .def(
-          "track",
-          [](ControlStep& s, tasks::EndEffectorConfiguration& task, const py::handle& T, const py::handle& q,
-             const py::handle& zeta_u, const py::handle& zeta_u_dot, const py::handle& out) {
-            s.set_pose_target(task, pose_matrix(T, "T_world_desired"));
-            return step_actuated(s, q, zeta_u, zeta_u_dot, out);
-          },
-          py::arg("task"), py::arg("T_world_desired"), py::arg("q"), py::arg("zeta_u") = py::none(),
-          py::arg("zeta_u_dot") = py::none(), py::arg("out") = py::none(),
-          "set_pose_target(task, T_world_desired) (4 x 4; m; zero twist) then step_actuated(q, zeta_u, "
-          "zeta_u_dot, out): one end-effector tracking cycle in one call. Returns zeta_c_dot (n,: m/s, rad/s).")
       .def_property_readonly("results", &ControlStep::results, ref,
                              "HqpResults of the last solve (a view owned by the step, valid until the next).")
       .def_property_readonly(
@@ -386,6 +458,14 @@ void bind_control(py::module_& m) {
           "zeta_dot", [](const ControlStep& s) { return copy_vector(s.zeta_dot()); },
           "zeta_dot (n_dof,; m/s, rad/s) of the last solve: the command and the given zeta_u_dot (a copy).")
       .def("reset", &ControlStep::reset, "Forgets the solver's warm starts, activation states and locks.");
+  // The hot call of a tracking loop, without pybind11's dispatcher (see track_fastcall).
+  static PyMethodDef track_def = {"track",
+                                  reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&track_fastcall)),
+                                  METH_FASTCALL | METH_KEYWORDS, kTrackDoc};
+  const py::object module_name = m.attr("__name__");
+  const auto track = py::reinterpret_steal<py::object>(PyCFunction_NewEx(&track_def, nullptr, module_name.ptr()));
+  if (!track) throw py::error_already_set();
+  control_step.attr("track") = py::reinterpret_steal<py::object>(PyInstanceMethod_New(track.ptr()));
 }
 
 }  // namespace aeroqp::bindings

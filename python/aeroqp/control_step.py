@@ -29,8 +29,9 @@ coordinates q (``robot.actuated_indices`` order) and the non-actuated ones zeta_
 assembling zeta in Python; ``track(task, T_world_desired, q, zeta_u=None, zeta_u_dot=None, out=None)`` sets
 an end-effector target first, in the same call; ``out`` (``step``, ``step_actuated``, ``track``, ``solve``) is
 a writable contiguous float64 (n,) array that receives the command and is returned itself, so a cycle
-allocates no array. Pass the arguments positionally in a fast loop: pybind11 looks a keyword up by interning
-its name, ~0.1-0.2 us per argument.
+allocates no array. ``track`` is a plain CPython fast call (no pybind11 dispatch: its arguments are read
+as given, keywords by name compare); for ``step``, ``step_actuated`` and ``solve`` pass the arguments
+positionally in a fast loop: pybind11 looks a keyword up by interning its name, ~0.1-0.2 us per argument.
 
 A level is a sequence of:
 

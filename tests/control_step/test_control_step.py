@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import doctest
 import gc
+import inspect
+import re
 
 import numpy as np
 import pytest
@@ -302,6 +304,36 @@ def test_step_forms_reject_bad_arguments():
     with pytest.raises(UnknownNameError):
         step.track(tasks.EndEffectorConfiguration(robot, robot.ee_frame), np.eye(4), q)
     np.testing.assert_allclose(step.step_actuated(q.tolist()), before, rtol=0, atol=1e-12)  # lists convert
+
+
+def test_track_parses_its_arguments_like_a_binding():
+    """track is a CPython fast call (no pybind11 dispatcher): keywords, defaults, the unbound form and
+    TypeErrors naming the argument behave as they would for a pybind11 binding."""
+    robot = aq.models.load("girona500")
+    zeta = start_zeta(robot, "girona500")
+    step, ee, *_ = build(robot)
+    core, q = step.core, zeta[robot.actuated_indices]
+    T_d = random_pose(np.random.default_rng(4), robot.ee_pose(zeta), 0.1)
+    expected = core.track(ee, T_d, q).copy()
+    out = np.full(robot.n_actuated, np.nan)
+    assert core.track(out=out, q=q, T_world_desired=T_d, task=ee) is out
+    np.testing.assert_allclose(out, expected, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(type(core).track(core, ee, T_d, q, zeta_u=None), expected, rtol=0, atol=1e-12)
+    assert list(inspect.signature(core.track).parameters) == [
+        "task", "T_world_desired", "q", "zeta_u", "zeta_u_dot", "out"]
+    for call, named in [
+        (lambda: core.track(ee, T_d), "missing argument 'q'"),
+        (lambda: core.track(ee, T_d, q, q=q), "multiple values for argument 'q'"),
+        (lambda: core.track(ee, T_d, q, speed=1.0), "unexpected keyword argument 'speed'"),
+        (lambda: core.track(ee, T_d, q, None, None, out, None), "takes at most 6 arguments"),
+        (lambda: core.track(None, T_d, q), "task: expected EndEffectorConfiguration, got NoneType"),
+        (lambda: core.track(tasks.VehicleYaw(robot), T_d, q), "task: expected EndEffectorConfiguration"),
+        (lambda: type(core).track(ee, ee, T_d, q), "self: expected ControlStep"),
+    ]:
+        with pytest.raises(TypeError, match=f"incompatible function arguments: {re.escape(named)}"):
+            call()
+    with pytest.raises(ShapeError, match="zeta_u"):
+        core.track(ee, T_d, q, zeta_u=np.zeros(5))
 
 
 def test_redundancy_reduction_runs_in_the_step():

@@ -137,14 +137,17 @@ hqp::TaskId ControlStep::add_limits(int level) {
 
 void ControlStep::update(const Eigen::Ref<const Eigen::VectorXd>& zeta) {
   kinematics::update(*model_, data_, zeta);
+  // Task::update has checked the task's Jacobian and target finite (NonFiniteError naming the task): the
+  // problem is told so and checks only the shapes. A gain-scaled target is new arithmetic: checked.
+  constexpr hqp::Problem::FiniteRows checked;
   for (Entry& e : entries_) {
     tasks::Task& t = *e.task;
     t.update(data_);
-    if (!e.constant_rows) problem_.set_matrix(e.id, t.jacobian());
+    if (!e.constant_rows) problem_.set_matrix(e.id, t.jacobian(), checked);
     if (t.kind() == tasks::TaskKind::Inequality) {
       problem_.set_bounds(e.id, t.velocity_lower(), t.velocity_upper());
     } else if (e.gain_scale.size() == 0) {
-      problem_.set_target(e.id, t.target_velocity());
+      problem_.set_target(e.id, t.target_velocity(), checked);
     } else {
       // feedforward + scale * gain * error - drift = target_velocity + (scale - 1) * gain * error
       e.b = t.target_velocity() + t.gain() * (e.gain_scale.array() - 1.0).matrix().cwiseProduct(t.error());

@@ -139,22 +139,27 @@ TaskId Problem::add_inequality(int level, const MatrixIn& C, const VectorIn& low
 }
 
 // The in-place updates below build their messages only on failure: the success path allocates nothing.
-void Problem::set_matrix(TaskId id, const MatrixIn& M) {
+void Problem::set_matrix(TaskId id, const MatrixIn& M) { assign_matrix(id, M, true); }
+void Problem::set_matrix(TaskId id, const MatrixIn& M, FiniteRows) { assign_matrix(id, M, false); }
+void Problem::set_target(TaskId id, const VectorIn& b) { assign_target(id, b, true); }
+void Problem::set_target(TaskId id, const VectorIn& b, FiniteRows) { assign_target(id, b, false); }
+
+void Problem::assign_matrix(TaskId id, const MatrixIn& M, bool check_finite) {
   Task& t = task_ref(id, "set_matrix");
   const char* what = t.kind == TaskKind::Equality ? "A" : "C";
   if (M.rows() != t.matrix.rows() || M.cols() != t.matrix.cols()) {
     require_shape((std::string(what) + " (" + t.name + ")").c_str(), M.rows(), M.cols(), t.matrix.rows(),
                   t.matrix.cols());
   }
-  if (!all_finite(M)) throw_non_finite(std::string(what) + " (" + t.name + ")");
+  if (check_finite && !all_finite(M)) throw_non_finite(std::string(what) + " (" + t.name + ")");
   t.matrix = M;
 }
 
-void Problem::set_target(TaskId id, const VectorIn& b) {
+void Problem::assign_target(TaskId id, const VectorIn& b, bool check_finite) {
   Task& t = task_ref(id, "set_target");
   if (t.kind != TaskKind::Equality) throw ShapeError("b (" + t.name + "): the task is an inequality");
   if (b.size() != t.rows()) require_shape(("b (" + t.name + ")").c_str(), b.size(), 1, t.rows(), 1);
-  if (!all_finite(b)) throw_non_finite("b (" + t.name + ")");
+  if (check_finite && !all_finite(b)) throw_non_finite("b (" + t.name + ")");
   t.lower = b;
 }
 

@@ -65,6 +65,11 @@ class Problem {
   /// In-place updates (same sizes as when added; allocate nothing).
   void set_matrix(TaskId id, const MatrixIn& M);
   void set_target(TaskId id, const VectorIn& b);  ///< equality b
+  /// Tag of rows whose finiteness the caller has checked (tasks::Task::update checks its rows): the
+  /// overloads below check only the shapes. The control step writes its tasks' rows through them.
+  struct FiniteRows {};
+  void set_matrix(TaskId id, const MatrixIn& M, FiniteRows);
+  void set_target(TaskId id, const VectorIn& b, FiniteRows);
   void set_weight(TaskId id, const VectorIn& w);  ///< equality weights
   void set_bounds(TaskId id, const VectorIn& lower, const VectorIn& upper);
 
@@ -104,6 +109,8 @@ class Problem {
 
  private:
   Task& task_ref(TaskId id, const char* what);
+  void assign_matrix(TaskId id, const MatrixIn& M, bool check_finite);
+  void assign_target(TaskId id, const VectorIn& b, bool check_finite);
   std::string where(int level, int task) const;
   bool check_columns(Index cols, const std::string& what) const;
 

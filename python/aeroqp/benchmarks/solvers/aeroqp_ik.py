@@ -7,8 +7,8 @@ pitch are passive, at zero here), runs the forward kinematics, updates the C++ t
 velocity-level targets) and the actuation limits, writes them into the hierarchy in place and solves, with
 the GIL released, then writes the command into the adapter's buffer v and returns it (the public 1 kHz form
 of :mod:`aeroqp.control_step`: no array allocated per step; v holds this step's command until the next
-step, which is all the harness needs). Arguments are positional: pybind11 looks keyword names up by
-interning strings, which costs more than the rest of the call. The joint position and velocity limits are
+step, which is all the harness needs). ``track`` is a CPython fast call without pybind11's dispatcher; the
+arguments are positional, the cheapest form. The joint position and velocity limits are
 ``aq.Limits`` with the benchmark's numbers: ``clamp(g (lower - q), -vmax, vmax) <= v <= min(vmax, g (upper -
 q))`` with g = LIMIT_GAIN / dt, the bounds of :func:`aeroqp.benchmarks.problem.position_limit_bounds` while q is within
 its limits (always here); by default hard variable bounds above EE > yaw > posture (``limits="bounds"``),
