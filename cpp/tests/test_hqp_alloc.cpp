@@ -95,7 +95,8 @@ long check_backend(Backend backend, bool inequalities, int solves, bool redundan
 
 // A 40-variable hierarchy whose joint limits keep most rows active: the active set's paths for large
 // working sets (column updates of its QR, drops, the objective reflected through the working-set null
-// space, selection rows, the row-rotation null-space update) stay allocation-free as well.
+// space, selection rows, the row-rotation null-space update, the elimination of the variables its bounds
+// and joint limits fix) stay allocation-free as well.
 void check_large_active_set(int solves) {
   const int n = 40, arm = n - 4;
   Problem p(n);

@@ -93,6 +93,37 @@ def random_hierarchy(seed: int, kind: str, bounds: bool, n: int | None = None):
     return n, levels, lb, ub
 
 
+def bound_heavy_hierarchy(seed: int):
+    """(n, levels, lb, ub) with many variable bounds and selection rows active at once, at several levels:
+    narrow variable bounds, joint-limit-like selection rows on random subsets at two levels (some the same
+    variable twice, some duplicating a variable bound, one pinned lo == up), dense tasks and a posture task
+    (targets beyond the limits) pressing the variables onto them. The active-set backend then eliminates the
+    fixed variables instead of factorizing its working set."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(5, 13))
+    none = np.zeros((0, n)), np.zeros(0)
+    lb = -rng.uniform(0.05, 0.4, n)
+    ub = rng.uniform(0.05, 0.4, n)
+    levels: list[Level] = []
+    for _ in range(2):
+        sel = rng.choice(n, size=int(rng.integers(1, n + 1)), replace=rng.random() < 0.3)
+        half = rng.uniform(0.01, 0.3, sel.size)
+        center = rng.uniform(-0.1, 0.1, sel.size)
+        lo, up = center - half, center + half
+        if rng.random() < 0.3:  # a row that repeats a variable bound exactly
+            lo[0], up[0] = lb[sel[0]], ub[sel[0]]
+        if rng.random() < 0.2:  # a pinned row
+            lo[-1] = up[-1] = center[-1]
+        scale = rng.uniform(0.5, 2.0, sel.size)
+        levels.append(Level(*none, scale[:, None] * np.eye(n)[sel], scale * lo, scale * up))
+        me = int(rng.integers(1, 4))
+        levels.append(Level(_matrix(rng, me, n), rng.standard_normal(me), np.zeros((0, n)), np.zeros(0), np.zeros(0)))
+    posture = np.eye(n)[rng.permutation(n)[: int(rng.integers(1, n + 1))]]
+    levels.append(Level(posture, 2.0 * rng.standard_normal(posture.shape[0]), np.zeros((0, n)), np.zeros(0),
+                        np.zeros(0)))
+    return n, levels, lb, ub
+
+
 def build(n: int, levels: list[Level], lb, ub, **options) -> aq.HQP:
     h = aq.HQP(n, lower=lb, upper=ub, **options)
     for L in levels:

@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hqp_problems import KINDS, build, random_hierarchy
+from hqp_problems import KINDS, bound_heavy_hierarchy, build, random_hierarchy
 from hqp_reference import level_value, lexicographic
+
+import aeroqp as aq
 
 # 400 seeds x 5 kinds = 2000 seeded random problems, each solved by both backends against one reference.
 SEEDS = range(400)
@@ -75,6 +77,64 @@ def test_selection_rows_backends_agree() -> None:
                 assert np.all(x >= lb - 1e-8) and np.all(x <= ub + 1e-8), f"{backend} seed {seed}"
         np.testing.assert_allclose(values["active_set"], values["cascade"], rtol=TOL_CASCADE, atol=TOL_CASCADE,
                                    err_msg=f"selection seed {seed}")
+
+
+def test_many_active_bounds_match_reference() -> None:
+    # Variable bounds and selection rows active at several levels (repeated, duplicated and pinned ones
+    # among them): the active set's variable elimination against the level-by-level reference.
+    # On 14 of the 300 seeds the reference's Clarabel QP stops at its iteration cap: there the proxqp cascade
+    # is the reference instead.
+    cascade_seeds = []
+    for seed in range(300):
+        n, levels, lb, ub = bound_heavy_hierarchy(seed)
+        h = build(n, levels, lb, ub, backend="active_set")
+        x = h.solve()
+        ours = np.array([level_value(L, x) for L in levels])
+        assert np.all(x >= lb - 1e-9) and np.all(x <= ub + 1e-9), f"seed {seed}"
+        assert h.results.status == "solved"
+        try:
+            ref = lexicographic(n, levels, lb, ub)
+        except RuntimeError:
+            cascade_seeds.append(seed)
+            c = build(n, levels, lb, ub, backend="cascade")
+            x_c = c.solve()
+            values = np.array([level_value(L, x_c) for L in levels])
+            np.testing.assert_allclose(ours, values, rtol=TOL_CASCADE, atol=TOL_CASCADE, err_msg=f"seed {seed}")
+            continue
+        np.testing.assert_allclose(ours, ref.values, rtol=TOL, atol=TOL, err_msg=f"seed {seed}")
+        np.testing.assert_allclose(x, ref.x, atol=1e-6, err_msg=f"seed {seed}")
+    assert len(cascade_seeds) <= 20, cascade_seeds
+
+
+def test_many_active_bounds_warm_equals_cold() -> None:
+    # Moving targets over hierarchies with many active bounds and selection rows: a warm start brings last
+    # cycle's working set, whose members are not yet at their bounds, so the eliminated EQP's step must take
+    # them there while keeping the frozen rows. Warm-started solves equal cold ones.
+    for seed in range(40):
+        n, levels, lb, ub = bound_heavy_hierarchy(seed)
+        solvers, equalities = [], []
+        for warm in (True, False):
+            h = aq.HQP(n, backend="active_set", lower=lb, upper=ub, warm_start=warm)
+            eqs = []
+            for L in levels:
+                tasks = []
+                if L.E.shape[0]:
+                    eqs.append(aq.Equality(L.E, L.f))
+                    tasks.append(eqs[-1])
+                if L.C.shape[0]:
+                    tasks.append(aq.Inequality(L.C, L.lower, L.upper))
+                h.add_level(tasks)
+            solvers.append(h)
+            equalities.append(eqs)
+        base = [L.f for L in levels if L.E.shape[0]]
+        for k in range(30):
+            xs = []
+            for h, eqs in zip(solvers, equalities, strict=True):
+                for e, f in zip(eqs, base, strict=True):
+                    e.update(b=f + 0.5 * np.sin(0.3 * k + np.arange(f.size)))
+                xs.append(h.solve())
+                assert h.results.status == "solved", f"seed {seed} cycle {k}"
+            np.testing.assert_allclose(xs[0], xs[1], atol=1e-9, err_msg=f"seed {seed} cycle {k}")
 
 
 @pytest.mark.parametrize("kind", KINDS)

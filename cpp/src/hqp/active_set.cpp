@@ -9,7 +9,10 @@
 // violated are frozen at their values (Z shrinks), the others become hard constraints for the levels below.
 //
 // Factorizations are reused: Z carries the decomposition of all frozen rows from level to level, and the
-// QR of a level's reduced objective doubles as the null-space update when nothing else is active. Warm
+// QR of a level's reduced objective doubles as the null-space update when nothing else is active. A working
+// set of variable bounds and selection rows only (joint limits) is eliminated instead of factorized, as in
+// lexls: its members fix their variables, and the EQP runs over the free directions of Z that keep them,
+// found from Y (the orthonormal complement of Z) restricted to the free variables. Warm
 // start: the working set and soft states of each level at the previous control cycle are tried first
 // (one equality-constrained solve plus a KKT check); the cold path only runs when the active set changed.
 #include <algorithm>
@@ -23,6 +26,12 @@ namespace {
 
 constexpr double kDirTol = 1e-13;    // |c . d| below kDirTol |c| |d| is no motion along c
 constexpr double kNoMotion = 1e-14;  // |d| below kNoMotion (1 + |y|) is no motion at all
+// Variable elimination only runs when the working set is well clear of dependence: every pivot of the QR
+// of Y's free rows above kElimMargin x rank_tol (and kElimFloor); otherwise the working set's own QR decides.
+constexpr double kElimMargin = 1e3;
+constexpr double kElimFloor = 1e-6;
+
+std::size_t at(Index i) { return static_cast<std::size_t>(i); }
 
 void find_unit_rows(const Eigen::MatrixXd& M, std::vector<Index>& unit) {
   for (Index i = 0; i < M.rows(); ++i) {
@@ -55,16 +64,19 @@ class ActiveSetLevels {
   bool usable(Index id, int side) const;
 
   void begin_level(int k);
-  void rows_times_z(const Eigen::MatrixXd& M, const std::vector<Index>& unit, Index begin, Index rows,
-                    Eigen::MatrixXd& out) const;
+  void rows_times(const Eigen::MatrixXd& M, const std::vector<Index>& unit, Index begin, Index rows,
+                  const Eigen::MatrixXd& basis, Index cols, Eigen::MatrixXd& out) const;
   void c_times(Index begin, Index rows, const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
   void update_null_space(const WorkingSetQr& qr);
-  bool working_set_rows_frozen();
+  bool working_set_rows_frozen(Index members);
   void update_null_space_past_working_set();
   int solve_level(int k, SolveStatus& status);
   void finish_level(int k);
   bool tight(Index pos) const;
   void eqp();
+  bool eqp_eliminated();
+  void least_squares_free(Index rp);
+  bool multipliers_eliminated(Index& worst);
   void sync_ws();
   bool drop_pending();
   void build_objective();
@@ -94,6 +106,12 @@ class ActiveSetLevels {
   bool objective_qr_reusable_ = false;
   // The objective rows (OZ) must be rebuilt (new level, soft states changed); MT must be rebuilt from OZ.
   bool obj_dirty_ = true, mt_dirty_ = true;
+  // The last EQP eliminated the fixed variables (eqp_eliminated): its objective, qr_m and multipliers are
+  // in N coordinates over elim_p_ free directions, with the first elim_members_ working-set members fixed.
+  bool eliminated_ = false, eliminated_in_level_ = false;
+  Index elim_members_ = 0, elim_p_ = 0;
+  // The current level's equality / inequality rows that are not selection rows.
+  Index dense_e_ = 0, dense_c_ = 0;
 };
 
 bool ActiveSetLevels::usable(Index id, int side) const {
@@ -247,11 +265,13 @@ void ActiveSetLevels::apply_step(double t) {
   if (rows > 0) a_.Cy.head(rows).noalias() += t * a_.Cd.head(rows);
 }
 
-void ActiveSetLevels::rows_times_z(const Eigen::MatrixXd& M, const std::vector<Index>& unit, Index begin,
-                                   Index rows, Eigen::MatrixXd& out) const {
-  // out (rows x r) = M.middleRows(begin, rows) Z, row by row: a selection row is one scaled row of Z.
-  const Index r = a_.r;
-  const auto Z = a_.Z.leftCols(r);
+void ActiveSetLevels::rows_times(const Eigen::MatrixXd& M, const std::vector<Index>& unit, Index begin,
+                                 Index rows, const Eigen::MatrixXd& basis, Index cols,
+                                 Eigen::MatrixXd& out) const {
+  // out (rows x cols) = M.middleRows(begin, rows) Z with Z the first cols columns of basis (Z or N), row by
+  // row: a selection row is one scaled row of Z.
+  const Index r = cols;
+  const auto Z = basis.leftCols(r);
   bool dense = true;
   for (Index i = 0; i < rows && dense; ++i) dense = unit[static_cast<std::size_t>(begin + i)] == -1;
   if (dense) {
@@ -296,7 +316,8 @@ void ActiveSetLevels::update_null_space(const WorkingSetQr& qr) {
   // Z <- Z B with B the last r - k columns of Q (k reflectors): an orthonormal basis of the complement of
   // the frozen rows in Z coordinates. Few reflectors: rotate the rows of Z (Q^T applied to Z^T), no B; on
   // a large Z in compact WY form, Z Q = Z - (Z V) T V^T (two blocked products instead of k reflections of
-  // every row of Z, cheaper from about 32 x 32 on).
+  // every row of Z, cheaper from about 32 x 32 on). Y gains the first k columns of Z Q (the frozen rows'
+  // directions) where they come at no extra product.
   const Index r = a_.r, k = qr.size(), r_new = r - k;
   if (r_new == 0) {
     a_.r = 0;
@@ -306,6 +327,7 @@ void ActiveSetLevels::update_null_space(const WorkingSetQr& qr) {
     auto ZT = a_.GT.topLeftCorner(r, n_);
     ZT = a_.Z.leftCols(r).transpose();
     qr.apply_qt_columns(ZT, 0, k);
+    if (a_.y_valid) a_.Y.middleCols(n_ - r, k) = ZT.topRows(k).transpose();
     a_.Z.leftCols(r_new) = ZT.middleRows(k, r_new).transpose();
   } else if (2 * k <= r_new) {
     auto V = a_.NW.topLeftCorner(r, k);
@@ -315,6 +337,11 @@ void ActiveSetLevels::update_null_space(const WorkingSetQr& qr) {
     ZV.noalias() = a_.Z.leftCols(r) * V;
     auto W = a_.Znew.middleCols(r_new, k);
     W.noalias() = ZV * T;
+    if (a_.y_valid) {
+      auto Ynew = a_.Y.middleCols(n_ - r, k);
+      Ynew = a_.Z.leftCols(k);
+      Ynew.noalias() -= W * V.topRows(k).transpose();
+    }
     a_.Znew.leftCols(r_new) = a_.Z.middleCols(k, r_new);
     a_.Znew.leftCols(r_new).noalias() -= W * V.middleRows(k, r_new).transpose();
     a_.Z.swap(a_.Znew);
@@ -323,12 +350,13 @@ void ActiveSetLevels::update_null_space(const WorkingSetQr& qr) {
     qr.complement_basis(B);
     a_.Znew.leftCols(r_new).noalias() = a_.Z.leftCols(r) * B;
     a_.Z.swap(a_.Znew);
+    a_.y_valid = false;  // Y would need the other k columns of Q: a second product as large
   }
   a_.r = r_new;
 }
 
-bool ActiveSetLevels::working_set_rows_frozen() {
-  // True when every member of the last EQP's working set is a variable bound or a unit row on a variable
+bool ActiveSetLevels::working_set_rows_frozen(Index members) {
+  // True when each of the first `members` working-set members is a variable bound or a unit row on a variable
   // that one of the objective rows also selects alone (a joint limit under a posture task): the rows the
   // level freezes then span the working set's rows.
   auto unit_of = [this](Index row) { return row >= 0 ? a_.E_unit[static_cast<std::size_t>(row)] : a_.C_unit[static_cast<std::size_t>(~row)]; };
@@ -337,7 +365,7 @@ bool ActiveSetLevels::working_set_rows_frozen() {
     if (j >= 0) a_.frozen_var[static_cast<std::size_t>(j)] = 1;
   }
   bool spanned = true;
-  for (Index i = 0; i < a_.qr_w.size() && spanned; ++i) {
+  for (Index i = 0; i < members && spanned; ++i) {
     const Index id = a_.ws[static_cast<std::size_t>(i)];
     const Index j = id < n_ ? id : a_.C_unit[static_cast<std::size_t>(id - n_)];
     spanned = j >= 0 && a_.frozen_var[static_cast<std::size_t>(j)];
@@ -359,6 +387,7 @@ void ActiveSetLevels::update_null_space_past_working_set() {
     a_.r = 0;
     return;
   }
+  a_.y_valid = false;  // its complement would cost a product as large as the update
   auto B = a_.GT.topLeftCorner(r, r_new);
   B.topRows(nw).setZero();
   a_.qr_m.complement_basis(B.bottomRows(rp));
@@ -377,13 +406,17 @@ void ActiveSetLevels::begin_level(int k) {
   const Index r = a_.r;
   a_.y0 = w_.y;
   objective_qr_reusable_ = false;
+  eliminated_ = eliminated_in_level_ = false;
   a_.gt_count = 0;
   a_.qr_w.reset(r);
   obj_dirty_ = mt_dirty_ = true;
   // Values of this level's rows (apply_step only keeps the rows of the levels solved so far current).
   if (mi_ > 0) c_times(ib_, mi_, w_.y, a_.Cy);
-  if (r > 0 && me_ > 0) rows_times_z(w_.E, a_.E_unit, eb_, me_, a_.EZ);
-  if (r > 0 && mi_ > 0) rows_times_z(w_.C, a_.C_unit, ib_, mi_, a_.CZ);
+  dense_e_ = dense_c_ = 0;
+  for (Index i = eb_; i < eb_ + me_; ++i) dense_e_ += a_.E_unit[at(i)] == -1;
+  for (Index i = ib_; i < ib_ + mi_; ++i) dense_c_ += a_.C_unit[at(i)] == -1;
+  if (r > 0 && me_ > 0) rows_times(w_.E, a_.E_unit, eb_, me_, a_.Z, r, a_.EZ);
+  if (r > 0 && mi_ > 0) rows_times(w_.C, a_.C_unit, ib_, mi_, a_.Z, r, a_.CZ);
   lambda_ = 0.0;
   if (e.source < 0 || s_.damping.mode == linalg::DampingMode::None) return;
   if (s_.damping.mode == linalg::DampingMode::Constant) {
@@ -438,6 +471,8 @@ void ActiveSetLevels::refresh_residuals() {
 void ActiveSetLevels::eqp() {
   // Equality-constrained least squares from the current y: the working-set constraints pinned at their
   // bounds, the objective rows in least squares; y + d is the minimiser.
+  eliminated_ = false;
+  if (eqp_eliminated()) return;
   sync_ws();
   const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
   const auto Z = a_.Z.leftCols(r);
@@ -511,29 +546,8 @@ void ActiveSetLevels::eqp() {
     u = rhs2.head(rp);
     a_.qr_l.r_block(rp).solveInPlace(u);
   } else if (rp > 0 && mo_ > 0) {
-    // Minimum-norm least squares through the rank-revealing QR of M^T: M^T P = Q_M [R11 R12].
     a_.qr_m.matrix(rp, mo_) = MT.bottomRows(rp);
-    const double scale = a_.obj_norm.head(mo_).maxCoeff();
-    const Index rho = a_.qr_m.factorize_pivoted(std::max(s_.rank_tol * scale, s_.truncation));
-    auto h = a_.tmp.head(mo_);
-    for (Index j = 0; j < mo_; ++j) h[j] = g[a_.qr_m.perm(j)];
-    if (rho == mo_) {
-      u.head(rho) = h;
-      a_.qr_m.solve_rt(u.head(rho), rho);
-    } else if (rho > 0) {
-      // Dependent objective rows: least squares on L = [R11 R12]^T (mo x rho, full column rank).
-      auto L = a_.qr_l.matrix(mo_, rho);
-      L.setZero();
-      for (Index i = 0; i < rho; ++i) {
-        for (Index j = i; j < mo_; ++j) L(j, i) = a_.qr_m.r(i, j);
-      }
-      a_.qr_l.factorize(false, 0.0);
-      a_.qr_l.apply_qt(h);
-      u.head(rho) = h.head(rho);
-      a_.qr_l.r_block(rho).solveInPlace(u.head(rho));
-    }
-    u.tail(rp - rho).setZero();
-    a_.qr_m.apply_q(u);
+    least_squares_free(rp);
     objective_qr_reusable_ = true;
   } else {
     u.setZero();
@@ -546,6 +560,206 @@ void ActiveSetLevels::eqp() {
   a_.d.noalias() = Z * dy;
   const Index rows = ib_ + mi_;
   if (rows > 0) c_times(0, rows, a_.d, a_.Cd);
+}
+
+void ActiveSetLevels::least_squares_free(Index rp) {
+  // u (rp) <- the minimum-norm minimiser of |M u - g| (g = the first mo_ entries of a_.g) through the
+  // rank-revealing QR of M^T (filled into qr_m): M^T P = Q_M [R11 R12].
+  auto u = a_.u.head(rp);
+  const auto g = a_.g.head(mo_);
+  const double scale = a_.obj_norm.head(mo_).maxCoeff();
+  const Index rho = a_.qr_m.factorize_pivoted(std::max(s_.rank_tol * scale, s_.truncation));
+  auto h = a_.tmp.head(mo_);
+  for (Index j = 0; j < mo_; ++j) h[j] = g[a_.qr_m.perm(j)];
+  if (rho == mo_) {
+    u.head(rho) = h;
+    a_.qr_m.solve_rt(u.head(rho), rho);
+  } else if (rho > 0) {
+    // Dependent objective rows: least squares on L = [R11 R12]^T (mo x rho, full column rank).
+    auto L = a_.qr_l.matrix(mo_, rho);
+    L.setZero();
+    for (Index i = 0; i < rho; ++i) {
+      for (Index j = i; j < mo_; ++j) L(j, i) = a_.qr_m.r(i, j);
+    }
+    a_.qr_l.factorize(false, 0.0);
+    a_.qr_l.apply_qt(h);
+    u.head(rho) = h.head(rho);
+    a_.qr_l.r_block(rho).solveInPlace(u.head(rho));
+  }
+  u.tail(rp - rho).setZero();
+  a_.qr_m.apply_q(u);
+}
+
+bool ActiveSetLevels::eqp_eliminated() {
+  // The EQP by variable elimination, when every working-set member is a variable bound or a selection row
+  // (joint limits): each fixes one variable. The directions of Z that keep them are those with zero fixed
+  // components orthogonal to Y (the frozen rows), i.e. the null space N of Y's free rows: one QR of
+  // (n - members) x (n - r) instead of the working set's r x members QR and the reflection of every
+  // objective row. Off (false) with damping, no member, or a member set near dependence.
+  const Index r = a_.r, nw = static_cast<Index>(a_.ws.size()), ny = n_ - r;
+  if (!a_.y_valid || lambda_ > 0.0 || nw == 0 || nw > r) return false;
+  Index fixed = 0;
+  bool ok = true;
+  for (; fixed < nw; ++fixed) {
+    const Index id = a_.ws[at(fixed)];
+    const Index j = id < n_ ? id : a_.C_unit[at(id - n_)];
+    ok = j >= 0 && !a_.fixed_var[at(j)];
+    if (!ok) break;
+    a_.fixed_var[at(j)] = 1;
+    a_.ws_var[at(fixed)] = j;
+  }
+  Index nf = 0;
+  if (ok) {
+    for (Index v = 0; v < n_; ++v) {
+      if (!a_.fixed_var[at(v)]) a_.free_var[at(nf++)] = v;
+    }
+  }
+  for (Index i = 0; i < fixed; ++i) a_.fixed_var[at(a_.ws_var[at(i)])] = 0;
+  if (!ok) return false;
+  const Index p = r - nw;  // = nf - ny
+  bool any_soft = false;
+  for (Index i = 0; i < mi_ && !any_soft; ++i) any_soft = a_.soft[at(ib_ + i)] != 0;
+  // Worth it when the working set's QR has many members to factorize (the first EQP of a level) or the
+  // objective rows are selection rows; not to add one member to a dense objective (the incremental QR then
+  // costs one reflection per objective row, elimination a product of every dense row with N).
+  const Index dense = dense_e_ + (any_soft ? dense_c_ : 0), mo = me_ + (any_soft ? mi_ : 0);
+  const Index pending = eliminated_in_level_ ? 1 : nw - a_.qr_w.size();
+  if (dense * n_ * p + nf * ny * (ny + p) > pending * r * (nw + mo)) return false;
+  if (ny > 0) {
+    auto M = a_.qr_y.matrix(nf, ny);
+    for (Index i = 0; i < nf; ++i) M.row(i) = a_.Y.row(a_.free_var[at(i)]).head(ny);
+    if (a_.qr_y.factorize_pivoted(std::max(kElimFloor, kElimMargin * s_.rank_tol)) < ny) return false;
+  }
+  auto B = a_.NW.topLeftCorner(nf, p);
+  if (ny > 0) {
+    a_.qr_y.complement_basis(B);
+  } else {
+    B.setIdentity();
+  }
+  auto N = a_.N.leftCols(p);
+  for (Index i = 0; i < nw; ++i) N.row(a_.ws_var[at(i)]).setZero();
+  for (Index i = 0; i < nf; ++i) N.row(a_.free_var[at(i)]) = B.row(i);
+  // dp: the fixed variables to their bounds (a member at its bound to the tolerance does not move), the
+  // free ones by the least-norm change that keeps the frozen rows (Y^T dp = 0), orthogonal to N.
+  a_.dp.setZero();
+  bool moves = false;
+  for (Index i = 0; i < nw; ++i) {
+    const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)];
+    const double b = bound(id, a_.ws_side[at(i)]), gap = b - value(id);
+    if (std::abs(gap) <= feas_tol(b)) continue;
+    a_.dp[j] = gap / (id < n_ ? 1.0 : w_.C(id - n_, j));
+    moves = true;
+  }
+  if (moves && ny > 0) {
+    // Y_free P = Q [R; 0]: dp_free = -Q [R^-T P^T h; 0] with h = Y_fixed^T dp_fixed.
+    auto h = a_.nu.head(ny);
+    h.setZero();
+    for (Index i = 0; i < nw; ++i) {
+      const Index j = a_.ws_var[at(i)];
+      if (a_.dp[j] != 0.0) h.noalias() += a_.dp[j] * a_.Y.row(j).head(ny).transpose();
+    }
+    auto t = a_.tmp.head(nf);
+    for (Index i = 0; i < ny; ++i) t[i] = -h[a_.qr_y.perm(i)];
+    a_.qr_y.solve_rt(t.head(ny), ny);
+    t.tail(nf - ny).setZero();
+    a_.qr_y.apply_q(t);
+    for (Index i = 0; i < nf; ++i) a_.dp[a_.free_var[at(i)]] = t[i];
+  }
+  // Objective rows in N coordinates (equalities, then soft-active inequalities); g = their residuals after
+  // dp. The level's rows times N as blocks (the soft rows picked from all of C's).
+  if (p > 0 && me_ > 0) rows_times(w_.E, a_.E_unit, eb_, me_, a_.N, p, a_.OZ);
+  if (p > 0 && any_soft) rows_times(w_.C, a_.C_unit, ib_, mi_, a_.N, p, a_.CN);
+  auto dot_dp = [this](const Eigen::MatrixXd& M, Index j, Index row) {
+    return j >= 0 ? M(row, j) * a_.dp[j] : (j == -2 ? 0.0 : M.row(row).dot(a_.dp));
+  };
+  mo_ = 0;
+  for (Index i = 0; i < me_; ++i) {
+    const Index row = eb_ + i;
+    a_.obj_target[mo_] = w_.f[row];
+    a_.res[mo_] = w_.f[row] - w_.E.row(row).dot(w_.y);
+    a_.g[mo_] = a_.res[mo_] - dot_dp(w_.E, a_.E_unit[at(row)], row);
+    a_.obj_norm[mo_] = w_.E_norm[row];
+    a_.obj_rows[at(mo_)] = row;
+    ++mo_;
+  }
+  for (Index i = 0; i < mi_; ++i) {
+    const Index row = ib_ + i;
+    const std::int8_t st = a_.soft[at(row)];
+    if (st == 0) continue;
+    if (p > 0) a_.OZ.row(mo_).head(p) = a_.CN.row(i).head(p);
+    a_.obj_target[mo_] = st > 0 ? w_.up[row] : w_.lo[row];
+    a_.res[mo_] = a_.obj_target[mo_] - a_.Cy[row];
+    a_.g[mo_] = a_.res[mo_] - dot_dp(w_.C, a_.C_unit[at(row)], row);
+    a_.obj_norm[mo_] = w_.C_norm[row];
+    a_.obj_rows[at(mo_)] = ~row;
+    ++mo_;
+  }
+  obj_dirty_ = mt_dirty_ = true;  // OZ holds N coordinates: the general EQP rebuilds it
+  auto u = a_.u.head(p);
+  if (p > 0 && mo_ > 0) {
+    a_.qr_m.matrix(p, mo_) = a_.OZ.topLeftCorner(mo_, p).transpose();
+    least_squares_free(p);
+    objective_qr_reusable_ = true;
+  } else {
+    u.setZero();
+    objective_qr_reusable_ = p == 0 && mo_ > 0;
+  }
+  a_.d = a_.dp;
+  if (p > 0) a_.d.noalias() += N * u;
+  const Index rows = ib_ + mi_;
+  if (rows > 0) c_times(0, rows, a_.d, a_.Cd);
+  eliminated_ = eliminated_in_level_ = true;
+  elim_members_ = nw;
+  elim_p_ = p;
+  return true;
+}
+
+bool ActiveSetLevels::multipliers_eliminated(Index& worst) {
+  // Stationarity in y after an eliminated EQP: grad = Y nu + sum_i mu_i c_i e_{j_i} (member i: c_i y_{j_i}
+  // at its bound). The free rows give nu (least squares on Y's free rows, exact at the EQP's minimiser),
+  // the fixed ones each mu_i: the same multipliers as the working set's QR gives in Z coordinates.
+  const Index r = a_.r, nw = elim_members_, ny = n_ - r, nf = n_ - nw;
+  Eigen::VectorXd& gy = a_.gy;
+  gy.setZero();
+  for (Index i = 0; i < mo_; ++i) {
+    const Index row = a_.obj_rows[at(i)];
+    const bool eq = row >= 0;
+    const Eigen::MatrixXd& M = eq ? w_.E : w_.C;
+    const Index mrow = eq ? row : ~row, j = eq ? a_.E_unit[at(row)] : a_.C_unit[at(~row)];
+    const double resid = (eq ? w_.E.row(row).dot(w_.y) : a_.Cy[~row]) - a_.obj_target[i];
+    if (j >= 0) {
+      gy[j] += M(mrow, j) * resid;
+    } else if (j == -1) {
+      gy.noalias() += resid * M.row(mrow).transpose();
+    }
+  }
+  auto gz = a_.grad.head(r);
+  gz.noalias() = a_.Z.leftCols(r).transpose() * gy;
+  const double gnorm = gz.norm();
+  auto nu = a_.nu.head(ny);
+  if (ny > 0) {
+    auto x = a_.tmp.head(nf);
+    for (Index i = 0; i < nf; ++i) x[i] = gy[a_.free_var[at(i)]];
+    a_.qr_y.apply_qt(x);
+    auto nu_p = a_.rhs.head(ny);
+    nu_p = x.head(ny);
+    a_.qr_y.solve_r(nu_p);
+    for (Index i = 0; i < ny; ++i) nu[a_.qr_y.perm(i)] = nu_p[i];
+  }
+  worst = -1;
+  double best = s_.feasibility_tol * (1.0 + gnorm);
+  for (Index i = 0; i < nw; ++i) {
+    const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)];
+    if (lower(id) == upper(id)) continue;
+    const double c = id < n_ ? 1.0 : w_.C(id - n_, j);
+    const double mu = (gy[j] - (ny > 0 ? a_.Y.row(j).head(ny).dot(nu) : 0.0)) / c;
+    const double wrong = a_.ws_side[at(i)] * mu * std::abs(c) * a_.Z.row(j).head(r).norm();
+    if (wrong > best) {
+      best = wrong;
+      worst = i;
+    }
+  }
+  return worst < 0;
 }
 
 double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, Index skip_soft) const {
@@ -610,6 +824,7 @@ double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, I
 bool ActiveSetLevels::multipliers_ok(Index& worst) {
   // Stationarity in Z coordinates: grad = G^T mu with G the working-set rows. An upper-bound member needs
   // mu <= 0 and a lower-bound member mu >= 0; the most violated one leaves the working set.
+  if (eliminated_) return multipliers_eliminated(worst);
   const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
   worst = -1;
   if (nw == 0) return true;
@@ -802,14 +1017,29 @@ void ActiveSetLevels::finish_level(int k) {
   if (r == 0 || mf == 0 || k + 1 == static_cast<int>(w_.levels.size())) return;
   // Null-space update Z <- Z B, B an orthonormal basis of the complement of the frozen rows (in Z coords).
   const bool reuse = objective_qr_reusable_ && objective_is_frozen && mo_ == mf;
-  if (reuse && a_.qr_w.size() > 0) {
-    if (working_set_rows_frozen()) {
-      update_null_space_past_working_set();
+  if (eliminated_) {
+    if (reuse && working_set_rows_frozen(elim_members_)) {
+      // The frozen rows span the fixed variables' rows: null(F Z) lies in span(N), where it is the
+      // complement of the objective's QR (qr_m, in N coordinates). Z <- N (last columns of Q_M).
+      const Index p = elim_p_, r_new = p > 0 ? p - a_.qr_m.size() : 0;
+      if (r_new == 0) {
+        a_.r = 0;
+        return;
+      }
+      auto B = a_.GT.topLeftCorner(p, r_new);
+      a_.qr_m.complement_basis(B);
+      a_.Znew.leftCols(r_new).noalias() = a_.N.leftCols(p) * B;
+      a_.Z.swap(a_.Znew);
+      a_.r = r_new;
+      a_.y_valid = false;
       return;
     }
+  } else if (reuse && a_.qr_w.size() > 0 && working_set_rows_frozen(a_.qr_w.size())) {
+    update_null_space_past_working_set();
+    return;
   }
   const WorkingSetQr* qr = &a_.qr_m;
-  if (!(reuse && a_.qr_w.size() == 0)) {
+  if (eliminated_ || !(reuse && a_.qr_w.size() == 0)) {
     auto F = a_.qr_f.matrix(r, mf);
     if (me_ > 0) F.leftCols(me_) = a_.EZ.topLeftCorner(me_, r).transpose();
     double scale = me_ > 0 ? w_.E_norm.segment(eb_, me_).maxCoeff() : 0.0;
@@ -828,6 +1058,8 @@ SolveStatus ActiveSetLevels::run(Results& res) {
   if (w_.has_bounds) w_.y = w_.y.cwiseMax(w_.lb).cwiseMin(w_.ub);
   a_.Z.setIdentity();
   a_.r = n_;
+  // Y (the frozen rows' span) is only of use to variable elimination, on bounds and inequality rows.
+  a_.y_valid = w_.has_bounds || w_.C.rows() > 0;
   std::fill(a_.hard.begin(), a_.hard.end(), std::int8_t{0});
   clear_ws();
   if (w_.has_bounds) {
@@ -885,6 +1117,15 @@ void setup_active_set(Workspace& w) {
   a.Z.setIdentity(n, n);
   a.Znew.setZero(n, n);
   a.r = n;
+  a.Y.setZero(n, n);
+  a.y_valid = true;
+  a.N.setZero(n, n);
+  a.CN.setZero(std::max<Index>(in_max, 1), n);
+  a.qr_y.reserve(n, n);
+  for (Eigen::VectorXd* v : {&a.dp, &a.gy, &a.nu}) v->setZero(n);
+  a.ws_var.assign(static_cast<std::size_t>(n), 0);
+  a.free_var.assign(static_cast<std::size_t>(n), 0);
+  a.fixed_var.assign(static_cast<std::size_t>(n), 0);
   for (Eigen::VectorXd* v : {&a.y0, &a.d, &a.dy, &a.grad, &a.mu, &a.rhs, &a.z, &a.u, &a.hat}) v->setZero(n);
   a.g.setZero(obj_max);
   a.tmp.setZero(obj_max + n);

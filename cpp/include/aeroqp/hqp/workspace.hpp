@@ -37,6 +37,18 @@ struct CascadeState;  // proxsuite objects, defined where proxsuite is included 
 struct ActiveSetWork {
   Eigen::MatrixXd Z, Znew;  ///< orthonormal basis (n x r) of the null space of the frozen rows
   Index r = 0;
+  /// Orthonormal basis (n x (n - r)) of the span of the frozen rows (the complement of Z), while y_valid.
+  Eigen::MatrixXd Y;
+  bool y_valid = true;
+  /// Variable elimination (a working set of variable bounds and selection rows only): the members fix
+  /// their variables; N (n x (r - members), zero rows at the fixed variables) is an orthonormal basis of
+  /// the directions of Z that keep them, from the QR of the free rows of Y (qr_y). dp: the step that takes
+  /// the fixed variables to their bounds, orthogonal to N. Per member its variable (ws_var); the free ones.
+  Eigen::MatrixXd N, CN;  ///< CN: the level's inequality rows times N
+  WorkingSetQr qr_y;
+  Eigen::VectorXd dp, gy, nu;
+  std::vector<Index> ws_var, free_var;
+  std::vector<std::int8_t> fixed_var;
   Eigen::VectorXd y0, d, dy, grad, mu, rhs, z, u, hat, g, tmp;
   Eigen::VectorXd Cy, Cd;    ///< values and step of every inequality row
   Eigen::MatrixXd EZ, CZ;    ///< current level rows times Z
