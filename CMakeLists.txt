@@ -47,6 +47,13 @@ target_include_directories(aeroqp_core PUBLIC
 # proxsuite is header-only and used only inside the library sources: not part of the exported interface.
 target_link_libraries(aeroqp_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:proxsuite::proxsuite>)
 target_compile_options(aeroqp_core PRIVATE -Wall -Wextra)
+if(AEROQP_SANITIZE)
+  # Whatever uses a sanitized kernel, installed consumers included, compiles and links with the same
+  # sanitizers: Eigen's allocator differs under __SANITIZE_ADDRESS__ (a matrix the kernel allocates and the
+  # consumer's inline destructor frees is a bad free otherwise), and the runtimes must be linked.
+  target_compile_options(aeroqp_core INTERFACE -fsanitize=address,undefined)
+  target_link_options(aeroqp_core INTERFACE -fsanitize=address,undefined)
+endif()
 
 # ---- Python bindings -----------------------------------------------------------------------------
 if(AEROQP_BUILD_PYTHON)

@@ -71,10 +71,12 @@ sanitize-cpp: venv
 	cmake --build $(ASAN_DIR) -j$(JOBS)
 	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS)
 
+# No leak check (CPython keeps memory by design); a 16 MB quarantine (default 256 MB) so the RSS-growth check
+# of the short soak measures the process, not the quarantine filling up.
 sanitize: sanitize-cpp
 	tar -C python --exclude='_core*.so' --exclude=__pycache__ -cf - aeroqp | tar -C $(ASAN_DIR)/python -xf -
-	LD_PRELOAD=$(ASAN_RT) ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-	  PYTHONPATH=$(ASAN_DIR)/python $(VENV)/bin/pytest -q -p no:cacheprovider tests
+	LD_PRELOAD=$(ASAN_RT) ASAN_OPTIONS=detect_leaks=0:quarantine_size_mb=16 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+	  AEROQP_BUILD_DIR=$(ASAN_DIR) PYTHONPATH=$(ASAN_DIR)/python $(VENV)/bin/pytest -q -p no:cacheprovider tests
 
 # Pre-merge check for development trees: dev build, ruff, C++ tests, the pytest suite on python/.
 check: dev

@@ -6,6 +6,7 @@ No timing assertion: speed is measured by ``aeroqp bench`` / ``make bench-peers`
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -58,12 +59,11 @@ def test_bench_peers_runs_or_skips_every_solver(tmp_path, capsys):
 
 
 def test_bench_help_lists_the_options():
+    # A bare environment (the command needs nothing else), but a sanitizer run's runtime preload is kept.
+    env = {"PYTHONPATH": str(PACKAGE_PARENT), "PATH": "/usr/bin:/bin"}
+    env |= {k: v for k, v in os.environ.items() if k in ("LD_PRELOAD", "ASAN_OPTIONS", "UBSAN_OPTIONS")}
     proc = subprocess.run(
-        [sys.executable, "-m", "aeroqp", "bench", "--help"],
-        capture_output=True,
-        text=True,
-        env={"PYTHONPATH": str(PACKAGE_PARENT), "PATH": "/usr/bin:/bin"},
-        check=False,
+        [sys.executable, "-m", "aeroqp", "bench", "--help"], capture_output=True, text=True, env=env, check=False
     )
     assert proc.returncode == 0, proc.stderr
     for option in ("--peers", "--json", "--steps", "--repeats", "--robots", "--cases", "--solvers", "--warmup"):
