@@ -33,8 +33,15 @@ constexpr double kElimFloor = 1e-6;
 
 std::size_t at(Index i) { return static_cast<std::size_t>(i); }
 
-void find_unit_rows(const Eigen::MatrixXd& M, std::vector<Index>& unit) {
-  for (Index i = 0; i < M.rows(); ++i) {
+/// Row `row` of M times v, for the row's unit column j (find_unit_rows): one product for a selection row
+/// (the same value as the full dot product, whose other terms are exact zeros).
+double row_dot(const Eigen::MatrixXd& M, Index j, Index row, const Eigen::VectorXd& v) {
+  return j >= 0 ? M(row, j) * v[j] : (j == -2 ? 0.0 : M.row(row).dot(v));
+}
+
+void find_unit_rows(const Eigen::MatrixXd& M, Index rows, std::vector<Index>& unit) {
+  // The first `rows` rows of M.
+  for (Index i = 0; i < rows; ++i) {
     Index j = -2;
     for (Index c = 0; c < M.cols(); ++c) {
       if (M(i, c) == 0.0) continue;
@@ -669,15 +676,12 @@ bool ActiveSetLevels::eqp_eliminated() {
   // dp. The level's rows times N as blocks (the soft rows picked from all of C's).
   if (p > 0 && me_ > 0) rows_times(w_.E, a_.E_unit, eb_, me_, a_.N, p, a_.OZ);
   if (p > 0 && any_soft) rows_times(w_.C, a_.C_unit, ib_, mi_, a_.N, p, a_.CN);
-  auto dot_dp = [this](const Eigen::MatrixXd& M, Index j, Index row) {
-    return j >= 0 ? M(row, j) * a_.dp[j] : (j == -2 ? 0.0 : M.row(row).dot(a_.dp));
-  };
   mo_ = 0;
   for (Index i = 0; i < me_; ++i) {
     const Index row = eb_ + i;
     a_.obj_target[mo_] = w_.f[row];
-    a_.res[mo_] = w_.f[row] - w_.E.row(row).dot(w_.y);
-    a_.g[mo_] = a_.res[mo_] - dot_dp(w_.E, a_.E_unit[at(row)], row);
+    a_.res[mo_] = w_.f[row] - row_dot(w_.E, a_.E_unit[at(row)], row, w_.y);
+    a_.g[mo_] = a_.res[mo_] - row_dot(w_.E, a_.E_unit[at(row)], row, a_.dp);
     a_.obj_norm[mo_] = w_.E_norm[row];
     a_.obj_rows[at(mo_)] = row;
     ++mo_;
@@ -689,7 +693,7 @@ bool ActiveSetLevels::eqp_eliminated() {
     if (p > 0) a_.OZ.row(mo_).head(p) = a_.CN.row(i).head(p);
     a_.obj_target[mo_] = st > 0 ? w_.up[row] : w_.lo[row];
     a_.res[mo_] = a_.obj_target[mo_] - a_.Cy[row];
-    a_.g[mo_] = a_.res[mo_] - dot_dp(w_.C, a_.C_unit[at(row)], row);
+    a_.g[mo_] = a_.res[mo_] - row_dot(w_.C, a_.C_unit[at(row)], row, a_.dp);
     a_.obj_norm[mo_] = w_.C_norm[row];
     a_.obj_rows[at(mo_)] = ~row;
     ++mo_;
@@ -726,17 +730,18 @@ bool ActiveSetLevels::multipliers_eliminated(Index& worst) {
     const bool eq = row >= 0;
     const Eigen::MatrixXd& M = eq ? w_.E : w_.C;
     const Index mrow = eq ? row : ~row, j = eq ? a_.E_unit[at(row)] : a_.C_unit[at(~row)];
-    const double resid = (eq ? w_.E.row(row).dot(w_.y) : a_.Cy[~row]) - a_.obj_target[i];
+    const double resid = (eq ? row_dot(w_.E, j, row, w_.y) : a_.Cy[~row]) - a_.obj_target[i];
     if (j >= 0) {
       gy[j] += M(mrow, j) * resid;
     } else if (j == -1) {
       gy.noalias() += resid * M.row(mrow).transpose();
     }
   }
-  auto gz = a_.grad.head(r);
-  gz.noalias() = a_.Z.leftCols(r).transpose() * gy;
-  const double gnorm = gz.norm();
+  // |Z^T grad| and |Z_j| from Y (Z Z^T + Y Y^T = I): products with the n - r columns of Y, not the r of Z.
   auto nu = a_.nu.head(ny);
+  auto yg = a_.grad.head(ny);
+  yg.noalias() = a_.Y.leftCols(ny).transpose() * gy;
+  const double gnorm = std::sqrt(std::max(0.0, gy.squaredNorm() - yg.squaredNorm()));
   if (ny > 0) {
     auto x = a_.tmp.head(nf);
     for (Index i = 0; i < nf; ++i) x[i] = gy[a_.free_var[at(i)]];
@@ -753,7 +758,8 @@ bool ActiveSetLevels::multipliers_eliminated(Index& worst) {
     if (lower(id) == upper(id)) continue;
     const double c = id < n_ ? 1.0 : w_.C(id - n_, j);
     const double mu = (gy[j] - (ny > 0 ? a_.Y.row(j).head(ny).dot(nu) : 0.0)) / c;
-    const double wrong = a_.ws_side[at(i)] * mu * std::abs(c) * a_.Z.row(j).head(r).norm();
+    const double zj = std::sqrt(std::max(0.0, 1.0 - (ny > 0 ? a_.Y.row(j).head(ny).squaredNorm() : 0.0)));
+    const double wrong = a_.ws_side[at(i)] * mu * std::abs(c) * zj;
     if (wrong > best) {
       best = wrong;
       worst = i;
@@ -1071,8 +1077,10 @@ SolveStatus ActiveSetLevels::run(Results& res) {
       }
     }
   }
-  find_unit_rows(w_.E, a_.E_unit);
-  find_unit_rows(w_.C, a_.C_unit);
+  // The minimum-norm level's rows are the identity (their unit columns set once, by setup_active_set).
+  const bool norm_last = !w_.levels.empty() && w_.levels.back().source == kNormLevel;
+  find_unit_rows(w_.E, norm_last ? w_.levels.back().eq_begin : w_.E.rows(), a_.E_unit);
+  find_unit_rows(w_.C, w_.C.rows(), a_.C_unit);
   if (w_.C.rows() > 0) c_times(0, w_.C.rows(), w_.y, a_.Cy);
   SolveStatus status = SolveStatus::Solved;
   res.iterations = 0;
@@ -1143,6 +1151,10 @@ void setup_active_set(Workspace& w) {
   a.qr_w.reserve(n);
   a.NW.setZero(n, n);
   a.E_unit.assign(static_cast<std::size_t>(w.E.rows()), -1);
+  for (const EffectiveLevel& e : w.levels) {
+    if (e.source != kNormLevel) continue;
+    for (Index i = 0; i < n; ++i) a.E_unit[static_cast<std::size_t>(e.eq_begin + i)] = i;
+  }
   a.C_unit.assign(static_cast<std::size_t>(mc), -1);
   a.gt_norm.setZero(n);
   a.frozen_var.assign(static_cast<std::size_t>(n), 0);
