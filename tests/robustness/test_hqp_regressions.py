@@ -172,3 +172,17 @@ def test_cascade_freezes_the_rows_of_a_skipped_level():
     assert h.results.status == "numerical_failure" and h.results.level_iterations[0] == 0
     assert h.results.level_iterations[1] < 500, list(h.results.level_iterations)
     np.testing.assert_allclose(x, [0.0, 0.0], atol=1e-8)  # level 0 frozen: x_0 + 2 x_1 = 0, x_0 = 0
+
+
+def test_cascade_skips_a_level_whose_bounds_are_beyond_proxqp_range():
+    """Found by `make fuzz` (a slow call, 0.5 s): a row whose lower bound, scaled, is above proxqp's infinity
+    (1e20) was clipped to it, a slack of ~1e20 that proxqp's absolute tolerance cannot resolve: proxqp ran to
+    its cap. The level is now skipped and reported, its violated row frozen; the level below is solved."""
+    h = aq.HQP(2, backend="cascade")
+    h.add_level([aq.Inequality([[1.0, 0.0]], [9.5e307], [np.inf])])
+    h.add_level([aq.Equality(np.eye(2), [2.0, -1.0])])
+    x = h.solve()
+    assert h.results.status == "numerical_failure" and h.results.level_iterations[0] == 0
+    assert h.results.level_status[0] == "infeasible"
+    assert h.results.level_iterations[1] < 500, list(h.results.level_iterations)
+    np.testing.assert_allclose(x, [0.0, -1.0], atol=1e-6)  # x_0 frozen at its value, x_1 free for level 1

@@ -172,11 +172,14 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
         L.u[row] = clip(r.of(w.up[i]));
       }
     }
+    bool beyond_range = false;  // a row of the level demands a value beyond proxqp's infinity (see below)
     for (Index i = 0; i < mi; ++i, ++row) {  // slack v / sigma: the level's rows scaled by 1 / sigma
       L.C.row(row).head(n) = sigma.of(Ck.row(i));
       L.C(row, n + i) = -1.0;
-      L.l[row] = clip(sigma.of(w.lo[e.in_begin + i]));
-      L.u[row] = clip(sigma.of(w.up[e.in_begin + i]));
+      const double lo = sigma.of(w.lo[e.in_begin + i]), up = sigma.of(w.up[e.in_begin + i]);
+      beyond_range = beyond_range || lo > kBig || up < -kBig;
+      L.l[row] = clip(lo);
+      L.u[row] = clip(up);
     }
     L.qp.settings.eps_abs = s.cascade.eps_abs;
     L.qp.settings.eps_rel = 0.0;
@@ -194,8 +197,11 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
     L.qp.settings.initial_guess = s.warm_start ? pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT
                                                : pq::InitialGuessStatus::NO_INITIAL_GUESS;
     // Data that overflowed at assembly (e.g. a target near DBL_MAX times a weight's sqrt): proxqp would
-    // spin to its iteration cap on Inf / NaN; the level is skipped (y unchanged) and reported.
-    if (!L.H.allFinite() || !L.g.allFinite() || !L.A.allFinite() || !L.b.allFinite() || !L.C.allFinite()) {
+    // spin to its iteration cap on Inf / NaN; the level is skipped (y unchanged) and reported. So is a level
+    // with a row whose scaled lower bound is above proxqp's infinity (or upper bound below minus it): clipped,
+    // it becomes a slack of ~1e20 that proxqp's absolute tolerance cannot resolve (found by `make fuzz`: a
+    // lower bound of 9.5e307 on rows of norm ~1e6, proxqp to its cap, 0.5 s).
+    if (beyond_range || !L.H.allFinite() || !L.g.allFinite() || !L.A.allFinite() || !L.b.allFinite() || !L.C.allFinite()) {
       status = SolveStatus::NumericalFailure;
       if (e.source >= 0) {
         res.level_iterations[e.source] = 0;
