@@ -111,6 +111,9 @@ class ActiveSetLevels {
   // whole of it), or the working set left no free direction: reusable for the null-space update when the
   // objective rows are exactly the rows frozen by the level.
   bool objective_qr_reusable_ = false;
+  // The last least_squares_free found the objective of full column rank through the QR of M (qr_f): null(M)
+  // is empty and qr_m holds no factorization; a reuse then leaves no null space.
+  bool objective_spans_ = false;
   // The objective rows (OZ) must be rebuilt (new level, soft states changed); MT must be rebuilt from OZ.
   bool obj_dirty_ = true, mt_dirty_ = true;
   // The last EQP eliminated the fixed variables (eqp_eliminated): its objective, qr_m and multipliers are
@@ -389,7 +392,7 @@ void ActiveSetLevels::update_null_space_past_working_set() {
   // Q_W [0; b] is in null(F Z) iff b is orthogonal to the free part of Q_W^T (F Z)^T, whose pivoted QR the
   // last EQP computed (qr_m). Z <- Z Q_W [0; last columns of Q_M]: no refactorization of F.
   const Index r = a_.r, nw = a_.qr_w.size(), rp = r - nw;
-  const Index r_new = rp > 0 ? rp - a_.qr_m.size() : 0;
+  const Index r_new = rp > 0 && !objective_spans_ ? rp - a_.qr_m.size() : 0;
   if (r_new == 0) {
     a_.r = 0;
     return;
@@ -478,7 +481,7 @@ void ActiveSetLevels::refresh_residuals() {
 void ActiveSetLevels::eqp() {
   // Equality-constrained least squares from the current y: the working-set constraints pinned at their
   // bounds, the objective rows in least squares; y + d is the minimiser.
-  eliminated_ = false;
+  eliminated_ = objective_spans_ = false;
   if (eqp_eliminated()) return;
   sync_ws();
   const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
@@ -575,7 +578,25 @@ void ActiveSetLevels::least_squares_free(Index rp) {
   auto u = a_.u.head(rp);
   const auto g = a_.g.head(mo_);
   const double scale = a_.obj_norm.head(mo_).maxCoeff();
-  const Index rho = a_.qr_m.factorize_pivoted(std::max(s_.rank_tol * scale, s_.truncation));
+  const double tol = std::max(s_.rank_tol * scale, s_.truncation);
+  objective_spans_ = false;
+  if (mo_ > rp) {
+    // More objective rows than free directions (a level pressed against its working set, the minimum-norm
+    // level): the pivoted QR of M itself, M P = Q R (mo x rp, in qr_f). Of full column rank, the minimiser
+    // is unique, u = P R^-1 (Q^T g)_rp, from one factorization instead of M^T's and then [R11 R12]^T's;
+    // the objective rows then span every free direction: nothing is left for the null-space update.
+    a_.qr_f.matrix(mo_, rp) = a_.qr_m.matrix(rp, mo_).transpose();
+    if (a_.qr_f.factorize_pivoted(tol) == rp) {
+      auto h = a_.tmp.head(mo_);
+      h = g;
+      a_.qr_f.apply_qt(h);
+      a_.qr_f.solve_r(h.head(rp));
+      for (Index j = 0; j < rp; ++j) u[a_.qr_f.perm(j)] = h[j];
+      objective_spans_ = true;
+      return;
+    }
+  }
+  const Index rho = a_.qr_m.factorize_pivoted(tol);
   auto h = a_.tmp.head(mo_);
   for (Index j = 0; j < mo_; ++j) h[j] = g[a_.qr_m.perm(j)];
   if (rho == mo_) {
@@ -1027,7 +1048,7 @@ void ActiveSetLevels::finish_level(int k) {
     if (reuse && working_set_rows_frozen(elim_members_)) {
       // The frozen rows span the fixed variables' rows: null(F Z) lies in span(N), where it is the
       // complement of the objective's QR (qr_m, in N coordinates). Z <- N (last columns of Q_M).
-      const Index p = elim_p_, r_new = p > 0 ? p - a_.qr_m.size() : 0;
+      const Index p = elim_p_, r_new = p > 0 && !objective_spans_ ? p - a_.qr_m.size() : 0;
       if (r_new == 0) {
         a_.r = 0;
         return;
@@ -1045,6 +1066,10 @@ void ActiveSetLevels::finish_level(int k) {
     return;
   }
   const WorkingSetQr* qr = &a_.qr_m;
+  if (!eliminated_ && reuse && a_.qr_w.size() == 0 && objective_spans_) {
+    a_.r = 0;
+    return;
+  }
   if (eliminated_ || !(reuse && a_.qr_w.size() == 0)) {
     auto F = a_.qr_f.matrix(r, mf);
     if (me_ > 0) F.leftCols(me_) = a_.EZ.topLeftCorner(me_, r).transpose();
@@ -1162,7 +1187,7 @@ void setup_active_set(Workspace& w) {
   a.mt_applied = 0;
   a.qr_m.reserve(n, obj_max);
   a.qr_l.reserve(obj_max + n, n);
-  a.qr_f.reserve(n, obj_max);
+  a.qr_f.reserve(std::max(n, obj_max), obj_max);  // also M (objective rows x free directions)
   a.ws.clear();
   a.ws.reserve(static_cast<std::size_t>(n + mc + 1));
   a.ws_side.clear();
