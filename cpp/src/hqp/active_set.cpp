@@ -78,6 +78,8 @@ class ActiveSetLevels {
   bool working_set_rows_frozen(Index members);
   void update_null_space_past_working_set();
   int solve_level(int k, SolveStatus& status);
+  bool solve_equalities();
+  bool hard_feasible() const;
   void finish_level(int k);
   bool tight(Index pos) const;
   void eqp();
@@ -885,19 +887,27 @@ bool ActiveSetLevels::multipliers_ok(Index& worst) {
   return worst < 0;
 }
 
-bool ActiveSetLevels::kkt_at_trial() {
-  apply_step(1.0);
-  bool ok = true;
+bool ActiveSetLevels::hard_feasible() const {
+  // The current y keeps the variable bounds and the hard rows of the levels above (working-set members
+  // aside: they are at their bounds by construction).
   if (w_.has_bounds) {
-    for (Index j = 0; j < n_ && ok; ++j) {
+    for (Index j = 0; j < n_; ++j) {
       if (a_.in_ws[static_cast<std::size_t>(j)]) continue;
-      ok = w_.y[j] <= w_.ub[j] + feas_tol(w_.ub[j]) && w_.y[j] >= w_.lb[j] - feas_tol(w_.lb[j]);
+      if (!(w_.y[j] <= w_.ub[j] + feas_tol(w_.ub[j]) && w_.y[j] >= w_.lb[j] - feas_tol(w_.lb[j]))) return false;
     }
   }
-  for (Index row = 0; row < ib_ && ok; ++row) {
+  for (Index row = 0; row < ib_; ++row) {
     if (!a_.hard[static_cast<std::size_t>(row)] || a_.in_ws[static_cast<std::size_t>(n_ + row)]) continue;
-    ok = a_.Cy[row] <= w_.up[row] + feas_tol(w_.up[row]) && a_.Cy[row] >= w_.lo[row] - feas_tol(w_.lo[row]);
+    if (!(a_.Cy[row] <= w_.up[row] + feas_tol(w_.up[row]) && a_.Cy[row] >= w_.lo[row] - feas_tol(w_.lo[row]))) {
+      return false;
+    }
   }
+  return true;
+}
+
+bool ActiveSetLevels::kkt_at_trial() {
+  apply_step(1.0);
+  bool ok = hard_feasible();
   for (Index row = ib_; row < ib_ + mi_ && ok; ++row) {
     const double v = a_.Cy[row];
     switch (a_.soft[static_cast<std::size_t>(row)]) {
@@ -929,6 +939,8 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
     soft_from_values();
     return 0;
   }
+  const bool guessed = s_.warm_start && a_.guess_valid && a_.guess_count[static_cast<std::size_t>(k)] > 0;
+  if (mi_ == 0 && a_.ws.empty() && lambda_ == 0.0 && !guessed && solve_equalities()) return 1;
   const int cap = iteration_cap(s_, w_, me_ + mi_);
   int it = 0;
   // Keep the working set inherited from the level above (active at the current y) for the cold path.
@@ -999,6 +1011,34 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
     }
   }
   return it;
+}
+
+bool ActiveSetLevels::solve_equalities() {
+  // A level of equality rows with nothing active and no damping: its step is the minimum-norm least-squares
+  // solution over y + Z u, the level's optimum when it keeps every hard constraint (what the general path's
+  // first EQP and ratio test would conclude), from one pivoted QR of (E_k Z)^T that the null-space update
+  // reuses. Otherwise y is restored and the general path runs.
+  const Index r = a_.r;
+  mo_ = me_;
+  for (Index i = 0; i < me_; ++i) {
+    const Index row = eb_ + i;
+    a_.obj_rows[at(i)] = row;
+    a_.obj_norm[i] = w_.E_norm[row];
+    a_.g[i] = w_.f[row] - row_dot(w_.E, a_.E_unit[at(row)], row, w_.y);
+  }
+  a_.qr_m.matrix(r, me_) = a_.EZ.topLeftCorner(me_, r).transpose();
+  least_squares_free(r);
+  a_.d.noalias() = a_.Z.leftCols(r) * a_.u.head(r);
+  if (!a_.d.allFinite()) return false;
+  if (ib_ > 0) c_times(0, ib_, a_.d, a_.Cd);
+  apply_step(1.0);
+  if (!hard_feasible()) {
+    w_.y = a_.y0;
+    if (ib_ > 0) c_times(0, ib_, w_.y, a_.Cy);
+    return false;
+  }
+  objective_qr_reusable_ = true;
+  return true;
 }
 
 void ActiveSetLevels::finish_level(int k) {

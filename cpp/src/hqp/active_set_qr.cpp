@@ -1,6 +1,5 @@
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "aeroqp/errors.hpp"
 #include "aeroqp/hqp/working_set_qr.hpp"
@@ -9,13 +8,15 @@ namespace aeroqp::hqp {
 
 using Eigen::Index;
 
+namespace {
+constexpr Index kShortReflector = 16;  // essential parts up to this length are applied in plain loops
+}  // namespace
+
 void WorkingSetQr::reserve(Index max_rows, Index max_cols) {
   const Index rows = std::max<Index>(max_rows, 1), cols = std::max<Index>({max_rows, max_cols, 1});
   qr_.setZero(rows, cols);
   tau_.setZero(cols);
-  norms_.setZero(cols);
-  norms_ref_.setZero(cols);
-  perm_.assign(static_cast<std::size_t>(cols), 0);
+  pivots_.reserve(cols);
   single_.assign(static_cast<std::size_t>(cols), -1);
   rows_ = cols_ = k_ = 0;
 }
@@ -33,34 +34,44 @@ void WorkingSetQr::reflect(Index j, double* x) const {
   // x <- (I - tau v v^T) x with v = [1; essential part stored below R(j, j)], acting on entries j..rows-1.
   const double tau = tau_[j];
   if (tau == 0.0) return;
+  const double* v = qr_.col(j).data();
   const Index p = single_[static_cast<std::size_t>(j)];
   if (p >= 0) {  // one nonzero: the same arithmetic as below without the products with zeros
-    const double vp = qr_(p, j), s = tau * (x[j] + vp * x[p]);
+    const double s = tau * (x[j] + v[p] * x[p]);
     x[j] -= s;
-    x[p] -= s * vp;
+    x[p] -= s * v[p];
     return;
   }
   const Index m = rows_ - j - 1;
-  const Eigen::Map<const Eigen::VectorXd> v(qr_.col(j).data() + j + 1, m);
-  Eigen::Map<Eigen::VectorXd> tail(x + j + 1, m);
-  const double s = tau * (x[j] + v.dot(tail));
+  if (m > kShortReflector) {
+    const Eigen::Map<const Eigen::VectorXd> ve(v + j + 1, m);
+    Eigen::Map<Eigen::VectorXd> tail(x + j + 1, m);
+    const double s = tau * (x[j] + ve.dot(tail));
+    x[j] -= s;
+    tail -= s * ve;
+    return;
+  }
+  // Plain loops on short vectors, where Eigen's vectorized reductions cost more in set-up than in arithmetic.
+  double s = x[j];
+  for (Index i = j + 1; i < rows_; ++i) s += v[i] * x[i];
+  s *= tau;
   x[j] -= s;
-  tail -= s * v;
+  for (Index i = j + 1; i < rows_; ++i) x[i] -= s * v[i];
 }
 
 double WorkingSetQr::make_reflector(Index k) {
-  // Computed on the column scaled by its largest entry: no overflow or underflow of the squares at
-  // extreme scales (entries beyond 1e154 or below 1e-154).
   double* x = qr_.col(k).data();
   const Index m = rows_ - k - 1;
   const double x0 = x[k];
-  const double s = m > 0 ? qr_.col(k).segment(k + 1, m).cwiseAbs().maxCoeff() : 0.0;
-  if (s == 0.0) {
+  const double tail = linalg::column_norm(x + k + 1, m);
+  if (tail == 0.0) {
     tau_[k] = 0.0;
     return x0;
   }
-  const double tail = (qr_.col(k).segment(k + 1, m) / s).squaredNorm(), x0s = x0 / s;
-  double beta = s * std::sqrt(x0s * x0s + tail);
+  // |x| from the two norms, scaled by the larger: no overflow or underflow of the squares at extreme
+  // scales (entries beyond 1e154 or below 1e-154).
+  const double big = std::max(std::abs(x0), tail), small = std::min(std::abs(x0), tail) / big;
+  double beta = big * std::sqrt(1.0 + small * small);
   if (x0 >= 0.0) beta = -beta;
   const double inv = 1.0 / (x0 - beta);
   Index nonzero = -1, count = 0;
@@ -101,39 +112,14 @@ Eigen::Block<Eigen::MatrixXd> WorkingSetQr::matrix(Index rows, Index cols) {
 }
 
 Index WorkingSetQr::factorize_pivoted(double tol) {
-  const Index m = rows_, n = cols_, kmax = std::min(m, n);
-  for (Index j = 0; j < n; ++j) {
-    perm_[static_cast<std::size_t>(j)] = j;
-    norms_[j] = norms_ref_[j] = qr_.col(j).head(m).blueNorm();
-  }
-  // A downdated norm below this fraction of its reference is recomputed (the xGEQP3 safeguard).
-  const double recompute = std::sqrt(std::numeric_limits<double>::epsilon());
+  const Index kmax = std::min(rows_, cols_);
+  auto a = qr_.topLeftCorner(rows_, cols_);
+  pivots_.start(a);
   Index k = 0;
-  for (; k < kmax; ++k) {
-    Index best = k;
-    for (Index j = k + 1; j < n; ++j) {
-      if (norms_[j] > norms_[best]) best = j;
-    }
-    if (norms_[best] <= tol) break;
-    if (best != k) {
-      qr_.col(k).head(m).swap(qr_.col(best).head(m));
-      std::swap(norms_[k], norms_[best]);
-      std::swap(norms_ref_[k], norms_ref_[best]);
-      std::swap(perm_[static_cast<std::size_t>(k)], perm_[static_cast<std::size_t>(best)]);
-    }
+  for (; k < kmax && pivots_.pivot(a, k, tol); ++k) {
     make_reflector(k);
-    for (Index j = k + 1; j < n; ++j) {
-      reflect(k, qr_.col(j).data());
-      if (norms_[j] == 0.0) continue;
-      const double ratio = std::abs(qr_(k, j)) / norms_[j];
-      const double t = std::max(0.0, 1.0 - ratio * ratio);
-      const double scaled = norms_[j] / norms_ref_[j];
-      if (t * scaled * scaled <= recompute) {
-        norms_[j] = norms_ref_[j] = qr_.col(j).segment(k + 1, m - k - 1).blueNorm();
-      } else {
-        norms_[j] *= std::sqrt(t);
-      }
-    }
+    for (Index j = k + 1; j < cols_; ++j) reflect(k, qr_.col(j).data());
+    pivots_.downdate(a, k);
   }
   k_ = k;
   return k;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "aeroqp/errors.hpp"
+#include "aeroqp/linalg/householder_qr.hpp"
 #include "internal.hpp"
 
 namespace aeroqp::hqp::detail {
@@ -38,6 +39,21 @@ class NormAccumulator {
  private:
   double scale_ = 0.0, ssq_ = 0.0;
 };
+
+/// Norm of the m values value(i): the plain sum of squares where it cannot have overflowed or lost
+/// underflowed squares, else accumulated without overflow (NormAccumulator: NaN and Inf count as +inf).
+template <typename Value>
+double norm_of(Index m, const Value& value) {
+  double ssq = 0.0;
+  for (Index i = 0; i < m; ++i) ssq += value(i) * value(i);
+  if (ssq >= 1e-280 && ssq <= 1e280) return std::sqrt(ssq);
+  Index zeros = 0;
+  while (zeros < m && value(zeros) == 0.0) ++zeros;
+  if (zeros == m) return 0.0;
+  NormAccumulator acc;
+  for (Index i = 0; i < m; ++i) acc.add(value(i));
+  return acc.value();
+}
 
 /// a . y with finite a and y: when the plain sum overflows (+-inf, or NaN from inf - inf), it is recomputed
 /// on a / max|a| and y / max|y| (each term <= 1), giving the true value or +-inf, never NaN. NaN only when a
@@ -126,6 +142,8 @@ void setup_levels(const Problem& p, const Settings& s, Backend backend, Workspac
   w.ub.setConstant(n, INFINITY);
   w.has_bounds = p.has_variable_bounds() && !bound_rows;
   w.y.setZero(n);
+  w.Ey.setZero(eq);
+  w.Cy.setZero(in);
   w.drift.setZero(std::max<Index>(p.n_full() - n, 1));
   for (const EffectiveLevel& e : w.levels) {
     if (e.source == kNormLevel) {
@@ -169,6 +187,7 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
   } else {
     w.scale.setOnes();
   }
+  const bool unit_scale = s.metric.size() != n;
   for (const EffectiveLevel& e : w.levels) {
     if (e.source == kBoundLevel) {
       // Activation backend: the bounds lb <= x_j <= ub as inequality rows (x_j = scale_j y_j).
@@ -184,37 +203,48 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
     Index er = e.eq_begin, ir = e.in_begin;
     for (const Task& t : p.level(e.source).tasks) {
       const bool eq = t.kind == TaskKind::Equality;
-      // A tall task on the actuated columns (a posture, joint limits) is copied as a block, column by column
-      // (contiguous), and its row norms taken after the weights; short ones row by row.
-      const bool tall = !t.full_model && t.rows() >= 8;
-      const Index first = eq ? er : ir;
-      auto rows = (eq ? w.E : w.C).middleRows(first, t.rows());
-      if (tall) rows = t.matrix * w.scale.asDiagonal();
-      for (Index i = 0; i < t.rows(); ++i) {
+      const Index first = eq ? er : ir, m = t.rows();
+      auto rows = (eq ? w.E : w.C).middleRows(first, m);
+      if (t.full_model) {
         // Actuated columns in scaled variables; seed 000 eq 12: the non-actuated part J_u zeta_u_dot is a
         // known drift moved to the right-hand side.
-        double drift = 0.0;
-        auto row = rows.row(i);
-        if (t.full_model) {
+        for (Index i = 0; i < m; ++i) {
+          auto row = rows.row(i);
           for (Index j = 0; j < n; ++j) row[j] = t.matrix(i, act[static_cast<std::size_t>(j)]) * w.scale[j];
+          double drift = 0.0;
           for (std::size_t k = 0; k < unact.size(); ++k) drift += t.matrix(i, unact[k]) * zu[static_cast<Index>(k)];
-        } else if (!tall) {
-          row = t.matrix.row(i).cwiseProduct(w.scale.transpose());
+          if (eq) {
+            w.f[first + i] = t.lower[i] - drift;
+          } else {
+            w.lo[first + i] = t.lower[i] - drift;
+            w.up[first + i] = t.upper[i] - drift;
+          }
+        }
+      } else {
+        // A task on the actuated columns is copied as a block, column by column (contiguous).
+        if (unit_scale) {
+          rows = t.matrix;
+        } else {
+          rows = t.matrix * w.scale.asDiagonal();
         }
         if (eq) {
-          const double sw = t.weight.size() ? std::sqrt(t.weight[i]) : 1.0;
-          if (sw != 1.0) row *= sw;
-          w.f[er] = sw * (t.lower[i] - drift);
-          if (!tall) w.E_norm[er] = row.norm();
-          ++er;
+          w.f.segment(first, m) = t.lower;
         } else {
-          w.lo[ir] = t.lower[i] - drift;
-          w.up[ir] = t.upper[i] - drift;
-          if (!tall) w.C_norm[ir] = row.norm();
-          ++ir;
+          w.lo.segment(first, m) = t.lower;
+          w.up.segment(first, m) = t.upper;
         }
       }
-      if (tall) (eq ? w.E_norm : w.C_norm).segment(first, t.rows()) = rows.rowwise().norm();
+      if (eq && t.weight.size()) {
+        for (Index i = 0; i < m; ++i) {
+          const double sw = std::sqrt(t.weight[i]);
+          if (sw == 1.0) continue;
+          rows.row(i) *= sw;
+          w.f[first + i] *= sw;
+        }
+      }
+      // Row norms after the weights.
+      (eq ? w.E_norm : w.C_norm).segment(first, m) = rows.rowwise().norm();
+      (eq ? er : ir) += m;
     }
   }
   if (w.has_bounds) {
@@ -223,10 +253,22 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
   }
 }
 
-void fill_results(const Problem& p, const Settings& s, const Workspace& w, Results& res) {
+void fill_results(const Problem& p, const Settings& s, Workspace& w, Results& res) {
   const Index n = p.n();
   res.x = w.y.cwiseProduct(w.scale);
-  const double y_norm = w.y.stableNorm();
+  const double y_norm = linalg::column_norm(w.y.data(), n);
+  // Every row's value a . y by one product per matrix (the minimum-norm level's rows aside); a value that
+  // overflowed is recomputed without overflow.
+  const Index eq_end = w.levels.back().source == kNormLevel ? w.levels.back().eq_begin : w.E.rows();
+  auto ey = w.Ey.head(eq_end);
+  ey.noalias() = w.E.topRows(eq_end) * w.y;
+  w.Cy.noalias() = w.C * w.y;
+  for (Index i = 0; i < eq_end; ++i) {
+    if (!std::isfinite(ey[i])) ey[i] = safe_dot(w.E.row(i), w.y);
+  }
+  for (Index i = 0; i < w.C.rows(); ++i) {
+    if (!std::isfinite(w.Cy[i])) w.Cy[i] = safe_dot(w.C.row(i), w.y);
+  }
   Index active_row = 0;
   for (std::size_t k = 0; k < w.levels.size(); ++k) {
     const EffectiveLevel& e = w.levels[k];
@@ -234,43 +276,52 @@ void fill_results(const Problem& p, const Settings& s, const Workspace& w, Resul
     // Residual r (equality rows: a x - b; inequality rows: distance to [l, u]) and the level's scale
     // |A|_F |y| + |b| (with the violated bounds as b): the status is decided on r / scale, so it does not
     // depend on the units of the level. A row whose value overflowed counts as an infinite residual.
-    NormAccumulator eq, in, row_size, target;
-    for (Index i = 0; i < e.eq_rows; ++i) {
-      const Index row = e.eq_begin + i;
-      const double r = safe_dot(w.E.row(row), w.y) - w.f[row];
-      eq.add(std::isnan(r) ? INFINITY : r);
-      row_size.add(row_norm(w.E.row(row), w.E_norm[row]) * y_norm);
-      target.add(w.f[row]);
-    }
-    for (Index i = 0; i < e.in_rows; ++i) {
+    const Index me = e.eq_rows, mi = e.in_rows;
+    auto eq_residual = [&](Index i) {
+      const double r = w.Ey[e.eq_begin + i] - w.f[e.eq_begin + i];
+      return std::isnan(r) ? INFINITY : r;
+    };
+    auto in_violation = [&](Index i) {
       const Index row = e.in_begin + i;
-      const double v = safe_dot(w.C.row(row), w.y);
-      const double viol = std::isnan(v) ? INFINITY : violation(v, w.lo[row], w.up[row]);
-      in.add(viol);
-      row_size.add(row_norm(w.C.row(row), w.C_norm[row]) * y_norm);
-      if (viol != 0.0 && !std::isnan(v)) target.add(v > w.up[row] ? w.up[row] : w.lo[row]);
-      if (w.backend != Backend::Activation) {
-        const double tol = s.slack_tol * (1.0 + w.C_norm[row]);
+      const double v = w.Cy[row];
+      return std::isnan(v) ? INFINITY : violation(v, w.lo[row], w.up[row]);
+    };
+    auto row_size = [&](Index i) {
+      return i < me ? row_norm(w.E.row(e.eq_begin + i), w.E_norm[e.eq_begin + i]) * y_norm
+                    : row_norm(w.C.row(e.in_begin + i - me), w.C_norm[e.in_begin + i - me]) * y_norm;
+    };
+    auto target = [&](Index i) {
+      if (i < me) return w.f[e.eq_begin + i];
+      const Index row = e.in_begin + i - me;
+      const double v = w.Cy[row];
+      if (std::isnan(v) || violation(v, w.lo[row], w.up[row]) == 0.0) return 0.0;
+      return v > w.up[row] ? w.up[row] : w.lo[row];
+    };
+    const double eq = norm_of(me, eq_residual), in = norm_of(mi, in_violation);
+    if (w.backend != Backend::Activation) {
+      for (Index i = 0; i < mi; ++i) {
+        const Index row = e.in_begin + i;
+        const double v = w.Cy[row], tol = s.slack_tol * (1.0 + w.C_norm[row]);
         std::int8_t a = 0;
         if (v >= w.up[row] - tol) {
           a = 1;
         } else if (v <= w.lo[row] + tol) {
           a = -1;
         }
-        res.active[static_cast<std::size_t>(active_row)] = a;
+        res.active[static_cast<std::size_t>(active_row + i)] = a;
       }
-      ++active_row;
     }
+    active_row += mi;
     const std::size_t l = static_cast<std::size_t>(e.source);
     NormAccumulator total;
-    total.add(eq.value());
-    total.add(in.value());
-    const double residual = total.value(), scale = row_size.value() + target.value();
+    total.add(eq);
+    total.add(in);
+    const double residual = total.value(), scale = norm_of(me + mi, row_size) + norm_of(me + mi, target);
     res.level_residual[e.source] = residual;
     res.level_scale[e.source] = scale;
     // An overflowed, infinite residual is never met; an infinite scale vouches for no nonzero residual.
     const double tol = s.satisfied_tol * scale;
-    if (!(in.value() <= tol) || in.value() == INFINITY) {
+    if (!(in <= tol) || in == INFINITY) {
       res.level_status[l] = LevelStatus::Infeasible;
     } else if (!(residual <= tol) || residual == INFINITY || (scale == INFINITY && residual != 0.0)) {
       res.level_status[l] = LevelStatus::BestEffort;

@@ -11,7 +11,7 @@ namespace aeroqp::hqp::detail {
 void setup_levels(const Problem& problem, const Settings& settings, Backend backend, Workspace& w);
 void size_results(const Problem& problem, const Workspace& w, Results& res);
 void assemble(const Problem& problem, const Settings& settings, Workspace& w);
-void fill_results(const Problem& problem, const Settings& settings, const Workspace& w, Results& res);
+void fill_results(const Problem& problem, const Settings& settings, Workspace& w, Results& res);
 /// Automatic iteration cap of an active-set level (Settings::max_iterations == 0).
 int iteration_cap(const Settings& settings, const Workspace& w, Index level_rows);
 

@@ -9,13 +9,68 @@
 
 namespace aeroqp::linalg {
 
+double column_norm(const double* x, Index m) {
+  double s = 0.0;
+  for (Index i = 0; i < m; ++i) s += x[i] * x[i];
+  // Below 1e280 no square overflowed; above 1e-280 the squares that underflowed (< 1e-307 each) are
+  // beneath the rounding of the sum.
+  if (s >= 1e-280 && s <= 1e280) return std::sqrt(s);
+  Index i = 0;
+  while (i < m && x[i] == 0.0) ++i;
+  if (i == m) return 0.0;
+  return Eigen::Map<const Eigen::VectorXd>(x, m).blueNorm();
+}
+
+void ColumnPivoting::reserve(Index max_cols) {
+  norms_.setZero(std::max<Index>(max_cols, 1));
+  ref_.setZero(norms_.size());
+  perm_.assign(static_cast<std::size_t>(norms_.size()), 0);
+}
+
+void ColumnPivoting::start(Eigen::Ref<Eigen::MatrixXd> a, bool norms) {
+  for (Index j = 0; j < a.cols(); ++j) {
+    perm_[static_cast<std::size_t>(j)] = j;
+    if (norms) norms_[j] = ref_[j] = column_norm(a.col(j).data(), a.rows());
+  }
+}
+
+bool ColumnPivoting::pivot(Eigen::Ref<Eigen::MatrixXd> a, Index k, double tol) {
+  Index best = k;
+  for (Index j = k + 1; j < a.cols(); ++j) {
+    if (norms_[j] > norms_[best]) best = j;
+  }
+  if (norms_[best] <= tol) return false;
+  if (best != k) {
+    a.col(k).swap(a.col(best));
+    std::swap(norms_[k], norms_[best]);
+    std::swap(ref_[k], ref_[best]);
+    std::swap(perm_[static_cast<std::size_t>(k)], perm_[static_cast<std::size_t>(best)]);
+  }
+  return true;
+}
+
+void ColumnPivoting::downdate(Eigen::Ref<Eigen::MatrixXd> a, Index k) {
+  // A downdated norm below this fraction of its reference is recomputed (the xGEQP3 safeguard).
+  const double recompute = std::sqrt(std::numeric_limits<double>::epsilon());
+  const Index m = a.rows();
+  for (Index j = k + 1; j < a.cols(); ++j) {
+    if (norms_[j] == 0.0) continue;
+    const double ratio = std::abs(a(k, j)) / norms_[j];
+    const double t = std::max(0.0, 1.0 - ratio * ratio);
+    const double scaled = norms_[j] / ref_[j];
+    if (t * scaled * scaled <= recompute) {
+      norms_[j] = ref_[j] = column_norm(a.col(j).data() + k + 1, m - k - 1);
+    } else {
+      norms_[j] *= std::sqrt(t);
+    }
+  }
+}
+
 void HouseholderQr::reserve(Index max_rows, Index max_cols, Index max_rhs_cols) {
   qr_.setZero(std::max<Index>(max_rows, 1), std::max<Index>(max_cols, 1));
   tau_.setZero(std::max<Index>(std::min(max_rows, max_cols), 1));
-  norms_.setZero(qr_.cols());
-  norms_ref_.setZero(qr_.cols());
   work_.setZero(std::max({qr_.rows(), qr_.cols(), max_rhs_cols}));
-  perm_.assign(static_cast<std::size_t>(qr_.cols()), 0);
+  pivots_.reserve(qr_.cols());
   rows_ = cols_ = rank_ = reflectors_ = 0;
 }
 
@@ -33,28 +88,12 @@ Eigen::Block<Eigen::MatrixXd> HouseholderQr::matrix(Index rows, Index cols) {
 Index HouseholderQr::factorize(bool pivoting, double tol) {
   const Index m = rows_, n = cols_;
   const Index kmax = std::min(m, n);
-  for (Index j = 0; j < n; ++j) perm_[static_cast<std::size_t>(j)] = j;
-  if (pivoting) {
-    for (Index j = 0; j < n; ++j) norms_[j] = norms_ref_[j] = qr_.col(j).head(m).norm();
-  }
-  // A column norm downdated below this fraction of its reference is recomputed (LAPACK xGEQP3 safeguard).
-  const double recompute = std::sqrt(std::numeric_limits<double>::epsilon());
+  auto a = qr_.topLeftCorner(m, n);
+  pivots_.start(a, pivoting);
   Index k = 0;
   rank_ = 0;
   for (; k < kmax; ++k) {
-    if (pivoting) {
-      Index best = k;
-      for (Index j = k + 1; j < n; ++j) {
-        if (norms_[j] > norms_[best]) best = j;
-      }
-      if (norms_[best] <= tol) break;
-      if (best != k) {
-        qr_.col(k).head(m).swap(qr_.col(best).head(m));
-        std::swap(norms_[k], norms_[best]);
-        std::swap(norms_ref_[k], norms_ref_[best]);
-        std::swap(perm_[static_cast<std::size_t>(k)], perm_[static_cast<std::size_t>(best)]);
-      }
-    }
+    if (pivoting && !pivots_.pivot(a, k, tol)) break;
     double beta = 0.0;
     qr_.col(k).segment(k, m - k).makeHouseholderInPlace(tau_[k], beta);
     qr_(k, k) = beta;
@@ -63,17 +102,7 @@ Index HouseholderQr::factorize(bool pivoting, double tol) {
           .applyHouseholderOnTheLeft(qr_.col(k).segment(k + 1, m - k - 1), tau_[k], work_.data());
     }
     if (pivoting) {
-      for (Index j = k + 1; j < n; ++j) {
-        if (norms_[j] == 0.0) continue;
-        const double ratio = std::abs(qr_(k, j)) / norms_[j];
-        const double t = std::max(0.0, 1.0 - ratio * ratio);
-        const double scaled = norms_[j] / norms_ref_[j];
-        if (t * scaled * scaled <= recompute) {
-          norms_[j] = norms_ref_[j] = qr_.col(j).segment(k + 1, m - k - 1).norm();
-        } else {
-          norms_[j] *= std::sqrt(t);
-        }
-      }
+      pivots_.downdate(a, k);
       ++rank_;
     } else if (std::abs(beta) > tol) {
       ++rank_;

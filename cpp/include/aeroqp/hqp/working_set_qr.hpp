@@ -10,6 +10,8 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "aeroqp/linalg/householder_qr.hpp"
+
 namespace aeroqp::hqp {
 
 class WorkingSetQr {
@@ -33,7 +35,7 @@ class WorkingSetQr {
   /// norm is <= tol: size() = the numerical rank. Column j of A P is column perm(j) of A.
   Eigen::Index factorize_pivoted(double tol);
   Eigen::Index cols() const { return cols_; }
-  Eigen::Index perm(Eigen::Index j) const { return perm_[static_cast<std::size_t>(j)]; }
+  Eigen::Index perm(Eigen::Index j) const { return pivots_.perm(j); }
   /// R(i, j) for i <= j, i < size(), j < cols().
   double r(Eigen::Index i, Eigen::Index j) const { return qr_(i, j); }
   /// out (rows() x (rows() - size())) <- the last columns of Q: an orthonormal basis of the complement
@@ -65,8 +67,8 @@ class WorkingSetQr {
   /// Householder reflector of column k's entries k..rows-1 onto e_k (stored in place). Returns beta = R_kk.
   double make_reflector(Eigen::Index k);
   Eigen::MatrixXd qr_;  ///< R on and above the diagonal, reflector j's essential part below (j, j)
-  Eigen::VectorXd tau_, norms_, norms_ref_;
-  std::vector<Eigen::Index> perm_;
+  Eigen::VectorXd tau_;
+  linalg::ColumnPivoting pivots_;
   /// Per reflector: the row of the only nonzero entry of its essential part, or -1. Constraint normals
   /// that are rows of a selection matrix give such reflectors (variable bounds, joint limits while the
   /// null space is still a selection of the variables); applying one costs O(1) instead of O(rows).

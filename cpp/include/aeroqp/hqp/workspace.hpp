@@ -129,6 +129,7 @@ struct Workspace {
   Eigen::VectorXd lb, ub;
   bool has_bounds = false;
   Eigen::VectorXd y, drift;
+  Eigen::VectorXd Ey, Cy;  ///< row values E y, C y at the solution (fill_results)
 
   ActiveSetWork as;
   RecursionWork rec;

@@ -9,6 +9,31 @@ namespace aeroqp::linalg {
 
 using Eigen::Index;
 
+/// |x| of m contiguous entries: the plain sum of squares where no square can have overflowed or weigh
+/// anything once underflowed, otherwise Eigen's scaled blueNorm (extreme scales, Inf, NaN).
+double column_norm(const double* x, Index m);
+
+/// Column pivoting of a Householder QR (LAPACK xGEQP3), shared by HouseholderQr and hqp::WorkingSetQr: the
+/// column of largest remaining norm goes first; the norms of the columns' trailing parts are downdated after
+/// each reflector and recomputed where the downdate could have lost them to cancellation.
+class ColumnPivoting {
+ public:
+  void reserve(Index max_cols);
+  /// Identity permutation over the columns of a, and (norms: for pivot()) their norms.
+  void start(Eigen::Ref<Eigen::MatrixXd> a, bool norms = true);
+  /// The column of largest remaining norm among k.. of a: false when that norm is <= tol, else it is
+  /// swapped into column k (with its norms and permutation entry).
+  bool pivot(Eigen::Ref<Eigen::MatrixXd> a, Index k, double tol);
+  /// After reflector k has been applied to the columns after k of a: their norms below row k.
+  void downdate(Eigen::Ref<Eigen::MatrixXd> a, Index k);
+  /// Column j of A P is column perm(j) of A.
+  Index perm(Index j) const { return perm_[static_cast<std::size_t>(j)]; }
+
+ private:
+  Eigen::VectorXd norms_, ref_;
+  std::vector<Index> perm_;
+};
+
 class HouseholderQr {
  public:
   HouseholderQr() = default;
@@ -36,7 +61,7 @@ class HouseholderQr {
   Index rank() const { return rank_; }
   Index reflectors() const { return reflectors_; }
   /// Column j of A P is column perm(j) of A.
-  Index perm(Index j) const { return perm_[static_cast<std::size_t>(j)]; }
+  Index perm(Index j) const { return pivots_.perm(j); }
   /// The upper-triangular factor: R(i, j) for i <= j, i < reflectors().
   auto r() const { return qr_.topLeftCorner(reflectors_, cols_).triangularView<Eigen::Upper>(); }
   double r(Index i, Index j) const { return qr_(i, j); }
@@ -60,10 +85,8 @@ class HouseholderQr {
  private:
   Eigen::MatrixXd qr_;
   Eigen::VectorXd tau_;
-  Eigen::VectorXd norms_;
-  Eigen::VectorXd norms_ref_;
   mutable Eigen::VectorXd work_;
-  std::vector<Index> perm_;
+  ColumnPivoting pivots_;
   Index rows_ = 0, cols_ = 0, rank_ = 0, reflectors_ = 0;
 };
 
