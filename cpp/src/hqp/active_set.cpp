@@ -116,6 +116,8 @@ class ActiveSetLevels {
   // The last least_squares_free found the objective of full column rank through the QR of M (qr_f): null(M)
   // is empty and qr_m holds no factorization; a reuse then leaves no null space.
   bool objective_spans_ = false;
+  // Z is still the identity (nothing frozen yet this solve): products with it are copies.
+  bool z_identity_ = true;
   // The objective rows (OZ) must be rebuilt (new level, soft states changed); MT must be rebuilt from OZ.
   bool obj_dirty_ = true, mt_dirty_ = true;
   // The last EQP eliminated the fixed variables (eqp_eliminated): its objective, qr_m and multipliers are
@@ -333,9 +335,23 @@ void ActiveSetLevels::update_null_space(const WorkingSetQr& qr) {
   const Index r = a_.r, k = qr.size(), r_new = r - k;
   if (r_new == 0) {
     a_.r = 0;
+    z_identity_ = false;
     return;
   }
-  if (2 * k <= r_new && n_ * r < 1024) {
+  if (z_identity_) {
+    // Z = I: Z Q is Q, its columns from the reflectors alone (no product). Y as on the other paths: kept
+    // while the frozen rows are few (elimination below then pays; after a large freeze it did not).
+    if (a_.y_valid && 2 * k <= r_new) {
+      auto Yk = a_.Y.leftCols(k);
+      Yk.setZero();
+      Yk.diagonal().setOnes();
+      qr.apply_q_columns(Yk, 0, k);
+    } else {
+      a_.y_valid = false;
+    }
+    qr.complement_basis(a_.Z.leftCols(r_new));
+    z_identity_ = false;
+  } else if (2 * k <= r_new && n_ * r < 1024) {
     auto ZT = a_.GT.topLeftCorner(r, n_);
     ZT = a_.Z.leftCols(r).transpose();
     qr.apply_qt_columns(ZT, 0, k);
@@ -395,6 +411,7 @@ void ActiveSetLevels::update_null_space_past_working_set() {
   // last EQP computed (qr_m). Z <- Z Q_W [0; last columns of Q_M]: no refactorization of F.
   const Index r = a_.r, nw = a_.qr_w.size(), rp = r - nw;
   const Index r_new = rp > 0 && !objective_spans_ ? rp - a_.qr_m.size() : 0;
+  z_identity_ = false;
   if (r_new == 0) {
     a_.r = 0;
     return;
@@ -427,8 +444,13 @@ void ActiveSetLevels::begin_level(int k) {
   dense_e_ = dense_c_ = 0;
   for (Index i = eb_; i < eb_ + me_; ++i) dense_e_ += a_.E_unit[at(i)] == -1;
   for (Index i = ib_; i < ib_ + mi_; ++i) dense_c_ += a_.C_unit[at(i)] == -1;
-  if (r > 0 && me_ > 0) rows_times(w_.E, a_.E_unit, eb_, me_, a_.Z, r, a_.EZ);
-  if (r > 0 && mi_ > 0) rows_times(w_.C, a_.C_unit, ib_, mi_, a_.Z, r, a_.CZ);
+  if (z_identity_) {  // rows times the identity
+    if (me_ > 0) a_.EZ.topRows(me_) = w_.E.middleRows(eb_, me_);
+    if (mi_ > 0) a_.CZ.topRows(mi_) = w_.C.middleRows(ib_, mi_);
+  } else {
+    if (r > 0 && me_ > 0) rows_times(w_.E, a_.E_unit, eb_, me_, a_.Z, r, a_.EZ);
+    if (r > 0 && mi_ > 0) rows_times(w_.C, a_.C_unit, ib_, mi_, a_.Z, r, a_.CZ);
+  }
   lambda_ = 0.0;
   if (e.source < 0 || s_.damping.mode == linalg::DampingMode::None) return;
   if (s_.damping.mode == linalg::DampingMode::Constant) {
@@ -569,7 +591,11 @@ void ActiveSetLevels::eqp() {
   dy.head(nw) = z;
   dy.tail(rp) = u;
   if (nw > 0) a_.qr_w.apply_q(dy);
-  a_.d.noalias() = Z * dy;
+  if (z_identity_) {
+    a_.d = dy;
+  } else {
+    a_.d.noalias() = Z * dy;
+  }
   const Index rows = ib_ + mi_;
   if (rows > 0) c_times(0, rows, a_.d, a_.Cd);
 }
@@ -1089,6 +1115,7 @@ void ActiveSetLevels::finish_level(int k) {
       // The frozen rows span the fixed variables' rows: null(F Z) lies in span(N), where it is the
       // complement of the objective's QR (qr_m, in N coordinates). Z <- N (last columns of Q_M).
       const Index p = elim_p_, r_new = p > 0 && !objective_spans_ ? p - a_.qr_m.size() : 0;
+      z_identity_ = false;
       if (r_new == 0) {
         a_.r = 0;
         return;
@@ -1108,6 +1135,7 @@ void ActiveSetLevels::finish_level(int k) {
   const WorkingSetQr* qr = &a_.qr_m;
   if (!eliminated_ && reuse && a_.qr_w.size() == 0 && objective_spans_) {
     a_.r = 0;
+    z_identity_ = false;
     return;
   }
   if (eliminated_ || !(reuse && a_.qr_w.size() == 0)) {
@@ -1129,6 +1157,7 @@ SolveStatus ActiveSetLevels::run(Results& res) {
   if (w_.has_bounds) w_.y = w_.y.cwiseMax(w_.lb).cwiseMin(w_.ub);
   a_.Z.setIdentity();
   a_.r = n_;
+  z_identity_ = true;
   // Y (the frozen rows' span) is only of use to variable elimination, on bounds and inequality rows.
   a_.y_valid = w_.has_bounds || w_.C.rows() > 0;
   std::fill(a_.hard.begin(), a_.hard.end(), std::int8_t{0});
