@@ -1,5 +1,6 @@
 // The hierarchical solvers from C++ (no Python): backends agree on small hierarchies, priorities hold,
 // statuses and typed errors.
+#include <cstdio>
 #include <random>
 
 #include "aeroqp/errors.hpp"
@@ -148,6 +149,45 @@ void test_strided_inputs_are_checked_where_they_point() {
   CHECK(nonfinite);
 }
 
+void test_updates_between_solves() {
+  // One solver across in-place updates (the assembly copies a task's rows again only when the task or the
+  // scale changed) equals a fresh solver on the same data after each update.
+  for (Backend backend : {Backend::ActiveSet, Backend::Recursion}) {
+    const int n = 7;
+    Problem p(n);
+    const int l0 = p.add_level(), l1 = p.add_level();
+    const TaskId t0 = p.add_equality(l0, random(2, n), random(2, 1).col(0));
+    const TaskId t1 = p.add_equality(l1, random(3, n), random(3, 1).col(0), VectorXd::Constant(3, 2.0));
+    Solver kept;
+    kept.settings.backend = backend;
+    kept.settings.metric = VectorXd::Constant(n, 1.0);
+    auto agrees = [&](const char* what) {
+      Solver fresh;
+      fresh.settings = kept.settings;
+      const VectorXd x = kept.solve(p).x;
+      const VectorXd ref = fresh.solve(p).x;
+      CHECK((x - ref).norm() <= 1e-12 * (1.0 + ref.norm()));
+      if ((x - ref).norm() > 1e-12 * (1.0 + ref.norm())) std::printf("  updates between solves: %s\n", what);
+    };
+    agrees("first solve");
+    kept.settings.metric = VectorXd::LinSpaced(n, 0.5, 2.0);  // same size: no new setup, a new scale
+    agrees("metric");
+    p.set_weight(t1, VectorXd::LinSpaced(3, 0.5, 3.0));
+    agrees("weight");
+    p.set_matrix(t0, random(2, n));
+    agrees("matrix");
+    p.set_target(t1, random(3, 1).col(0));
+    agrees("target");
+    Problem copy = p;  // same structure and revisions at another address, then updated there
+    copy.set_matrix(t1, random(3, n));
+    Solver fresh;
+    fresh.settings = kept.settings;
+    const VectorXd x = kept.solve(copy).x;
+    CHECK((x - fresh.solve(copy).x).norm() <= 1e-12 * (1.0 + x.norm()));
+    agrees("back to the original");
+  }
+}
+
 void test_algorithm1() {
   MatrixXd J = MatrixXd::Zero(2, 5);
   J(0, 0) = J(0, 2) = J(0, 3) = 1.0;  // vehicle DOF 0 aligned with joints 2, 3
@@ -167,6 +207,7 @@ int main() {
   test_inequalities_and_status();
   test_errors();
   test_strided_inputs_are_checked_where_they_point();
+  test_updates_between_solves();
   test_algorithm1();
   return aeroqp_test::report("test_hqp");
 }

@@ -74,6 +74,7 @@ class ActiveSetLevels {
   void rows_times(const Eigen::MatrixXd& M, const std::vector<Index>& unit, Index begin, Index rows,
                   const Eigen::MatrixXd& basis, Index cols, Eigen::MatrixXd& out) const;
   void c_times(Index begin, Index rows, const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
+  bool selection_basis(const Eigen::MatrixXd& basis, Index cols) const;
   void update_null_space(const WorkingSetQr& qr);
   bool working_set_rows_frozen(Index members);
   void update_null_space_past_working_set();
@@ -288,6 +289,14 @@ void ActiveSetLevels::rows_times(const Eigen::MatrixXd& M, const std::vector<Ind
   const auto Z = basis.leftCols(r);
   bool dense = true;
   for (Index i = 0; i < rows && dense; ++i) dense = unit[static_cast<std::size_t>(begin + i)] == -1;
+  if (dense && rows >= 3 && selection_basis(basis, r)) {
+    // Z a signed selection: each column of the product is one scaled column of M.
+    for (Index c = 0; c < r; ++c) {
+      const Index j = a_.basis_unit[at(c)];
+      out.col(c).head(rows) = basis(j, c) * M.col(j).segment(begin, rows);
+    }
+    return;
+  }
   if (dense) {
     // Small blocks: a coefficient-based product (no packing); larger ones (a 6-D task over 50 variables)
     // go through the blocked kernel, which is then several times cheaper per multiply-add.
@@ -309,6 +318,24 @@ void ActiveSetLevels::rows_times(const Eigen::MatrixXd& M, const std::vector<Ind
       out.row(i).head(r).noalias() = M.row(row).lazyProduct(Z);
     }
   }
+}
+
+bool ActiveSetLevels::selection_basis(const Eigen::MatrixXd& basis, Index cols) const {
+  // True when each of the first cols columns of basis has one nonzero entry (its row in basis_unit): Z stays a
+  // signed selection of the variables while the levels above froze selection rows only (a yaw, a vehicle
+  // position). A dense basis is told from its first column's first entries.
+  for (Index c = 0; c < cols; ++c) {
+    const double* z = basis.col(c).data();
+    Index j = -1;
+    for (Index i = 0; i < basis.rows(); ++i) {
+      if (z[i] == 0.0) continue;
+      if (j >= 0) return false;
+      j = i;
+    }
+    if (j < 0) return false;
+    a_.basis_unit[at(c)] = j;
+  }
+  return true;
 }
 
 void ActiveSetLevels::c_times(Index begin, Index rows, const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
@@ -1054,7 +1081,11 @@ bool ActiveSetLevels::solve_equalities() {
   }
   a_.qr_m.matrix(r, me_) = a_.EZ.topLeftCorner(me_, r).transpose();
   least_squares_free(r);
-  a_.d.noalias() = a_.Z.leftCols(r) * a_.u.head(r);
+  if (z_identity_) {
+    a_.d = a_.u.head(r);
+  } else {
+    a_.d.noalias() = a_.Z.leftCols(r) * a_.u.head(r);
+  }
   if (!a_.d.allFinite()) return false;
   if (ib_ > 0) c_times(0, ib_, a_.d, a_.Cd);
   apply_step(1.0);
@@ -1250,6 +1281,7 @@ void setup_active_set(Workspace& w) {
     for (Index i = 0; i < n; ++i) a.E_unit[static_cast<std::size_t>(e.eq_begin + i)] = i;
   }
   a.C_unit.assign(static_cast<std::size_t>(mc), -1);
+  a.basis_unit.assign(static_cast<std::size_t>(n), -1);
   a.gt_norm.setZero(n);
   a.frozen_var.assign(static_cast<std::size_t>(n), 0);
   a.gt_count = 0;

@@ -45,7 +45,10 @@ class NormAccumulator {
 template <typename Value>
 double norm_of(Index m, const Value& value) {
   double ssq = 0.0;
-  for (Index i = 0; i < m; ++i) ssq += value(i) * value(i);
+  for (Index i = 0; i < m; ++i) {
+    const double v = value(i);
+    ssq += v * v;
+  }
   if (ssq >= 1e-280 && ssq <= 1e280) return std::sqrt(ssq);
   Index zeros = 0;
   while (zeros < m && value(zeros) == 0.0) ++zeros;
@@ -144,6 +147,9 @@ void setup_levels(const Problem& p, const Settings& s, Backend backend, Workspac
   w.y.setZero(n);
   w.Ey.setZero(eq);
   w.Cy.setZero(in);
+  std::size_t tasks = 0;
+  for (int l = 0; l < p.num_levels(); ++l) tasks += p.level(l).tasks.size();
+  w.assembled.assign(tasks, 0);
   w.drift.setZero(std::max<Index>(p.n_full() - n, 1));
   for (const EffectiveLevel& e : w.levels) {
     if (e.source == kNormLevel) {
@@ -182,12 +188,13 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
   const auto& act = p.actuated();
   const auto& unact = p.unactuated();
   const VectorXd& zu = p.unactuated_velocity();
-  if (s.metric.size() == n) {
-    w.scale = s.metric.cwiseSqrt().cwiseInverse();
-  } else {
-    w.scale.setOnes();
+  bool same_scale = true;
+  for (Index j = 0; j < n; ++j) {
+    const double sj = s.metric.size() == n ? 1.0 / std::sqrt(s.metric[j]) : 1.0;
+    same_scale = same_scale && sj == w.scale[j];
+    w.scale[j] = sj;
   }
-  const bool unit_scale = s.metric.size() != n;
+  std::size_t task = 0;
   for (const EffectiveLevel& e : w.levels) {
     if (e.source == kBoundLevel) {
       // Activation backend: the bounds lb <= x_j <= ub as inequality rows (x_j = scale_j y_j).
@@ -204,6 +211,7 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
     for (const Task& t : p.level(e.source).tasks) {
       const bool eq = t.kind == TaskKind::Equality;
       const Index first = eq ? er : ir, m = t.rows();
+      (eq ? er : ir) += m;
       auto rows = (eq ? w.E : w.C).middleRows(first, m);
       if (t.full_model) {
         // Actuated columns in scaled variables; seed 000 eq 12: the non-actuated part J_u zeta_u_dot is a
@@ -214,37 +222,39 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
           double drift = 0.0;
           for (std::size_t k = 0; k < unact.size(); ++k) drift += t.matrix(i, unact[k]) * zu[static_cast<Index>(k)];
           if (eq) {
-            w.f[first + i] = t.lower[i] - drift;
+            w.f[first + i] = (t.weight.size() ? std::sqrt(t.weight[i]) : 1.0) * (t.lower[i] - drift);
           } else {
             w.lo[first + i] = t.lower[i] - drift;
             w.up[first + i] = t.upper[i] - drift;
           }
         }
       } else {
-        // A task on the actuated columns is copied as a block, column by column (contiguous).
-        if (unit_scale) {
-          rows = t.matrix;
-        } else {
-          rows = t.matrix * w.scale.asDiagonal();
-        }
         if (eq) {
           w.f.segment(first, m) = t.lower;
+          for (Index i = 0; i < t.weight.size(); ++i) w.f[first + i] *= std::sqrt(t.weight[i]);
         } else {
           w.lo.segment(first, m) = t.lower;
           w.up.segment(first, m) = t.upper;
         }
-      }
-      if (eq && t.weight.size()) {
-        for (Index i = 0; i < m; ++i) {
-          const double sw = std::sqrt(t.weight[i]);
-          if (sw == 1.0) continue;
-          rows.row(i) *= sw;
-          w.f[first + i] *= sw;
+        // A task on the actuated columns: its rows are copied (column by column, in plain loops: the blocks
+        // are a few rows tall) only when the task or the scale changed since the last assembly.
+        std::uint64_t& assembled = w.assembled[task++];
+        if (same_scale && assembled == t.revision) continue;
+        assembled = t.revision;
+        Eigen::MatrixXd& dst = eq ? w.E : w.C;
+        for (Index j = 0; j < n; ++j) {
+          const double* from = t.matrix.col(j).data();
+          double* to = dst.col(j).data() + first;
+          const double sj = w.scale[j];
+          for (Index i = 0; i < m; ++i) to[i] = from[i] * sj;
         }
+      }
+      for (Index i = 0; i < t.weight.size(); ++i) {
+        const double sw = std::sqrt(t.weight[i]);
+        if (sw != 1.0) rows.row(i) *= sw;
       }
       // Row norms after the weights.
       (eq ? w.E_norm : w.C_norm).segment(first, m) = rows.rowwise().norm();
-      (eq ? er : ir) += m;
     }
   }
   if (w.has_bounds) {

@@ -1,6 +1,7 @@
 #include "aeroqp/hqp/problem.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "aeroqp/errors.hpp"
@@ -8,6 +9,12 @@
 namespace aeroqp::hqp {
 
 namespace {
+
+std::uint64_t next_revision() {
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
+}
+
 bool bounds_ok(const VectorIn& lower, const VectorIn& upper) {
   for (Index i = 0; i < lower.size(); ++i) {
     if (!(lower[i] <= upper[i]) || lower[i] == INFINITY || upper[i] == -INFINITY) return false;
@@ -107,6 +114,7 @@ TaskId Problem::add_equality(int level, const MatrixIn& A, const VectorIn& b,
   t.weight = weight;
   t.full_model = full;
   t.name = w;
+  t.revision = next_revision();
   levels_[static_cast<std::size_t>(level)].tasks.push_back(std::move(t));
   ++version_;
   return {level, index};
@@ -133,6 +141,7 @@ TaskId Problem::add_inequality(int level, const MatrixIn& C, const VectorIn& low
   t.upper = upper;
   t.full_model = full;
   t.name = w;
+  t.revision = next_revision();
   levels_[static_cast<std::size_t>(level)].tasks.push_back(std::move(t));
   ++version_;
   return {level, index};
@@ -153,6 +162,7 @@ void Problem::assign_matrix(TaskId id, const MatrixIn& M, bool check_finite) {
   }
   if (check_finite && !all_finite(M)) throw_non_finite(std::string(what) + " (" + t.name + ")");
   t.matrix = M;
+  t.revision = next_revision();
 }
 
 void Problem::assign_target(TaskId id, const VectorIn& b, bool check_finite) {
@@ -170,6 +180,7 @@ void Problem::set_weight(TaskId id, const VectorIn& w) {
   if (!all_finite(w)) throw_non_finite("weight (" + t.name + ")");
   if ((w.array() < 0.0).any()) throw BoundsError("weight (" + t.name + "): weights must be >= 0");
   t.weight = w;
+  t.revision = next_revision();
 }
 
 void Problem::set_bounds(TaskId id, const VectorIn& lower, const VectorIn& upper) {

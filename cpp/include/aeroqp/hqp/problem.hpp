@@ -36,6 +36,9 @@ struct Task {
   VectorXd weight;  ///< per-row weights of an equality task, >= 0 (empty: all ones)
   bool full_model = false;
   std::string name;
+  /// Stamp of matrix and weight, renewed by every update (unique across problems and copies' updates):
+  /// a solver copies the rows of a task again only when it changed.
+  std::uint64_t revision = 0;
   Index rows() const { return matrix.rows(); }
 };
 

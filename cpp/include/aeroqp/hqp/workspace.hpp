@@ -65,6 +65,7 @@ struct ActiveSetWork {
   /// Per row of E and of C: the column of its only nonzero entry (selection rows of joint-limit and posture
   /// tasks: their product with Z is one row of Z), -1 for a row with several, -2 for a zero row.
   std::vector<Index> E_unit, C_unit;
+  std::vector<Index> basis_unit;  ///< per column of Z (or N) when a signed selection: the row of its nonzero
   std::vector<std::int8_t> frozen_var;  ///< per variable: selected alone by a row the level freezes (scratch)
   WorkingSetQr qr_m, qr_f;      ///< pivoted QR of the reduced objective / of the rows a level freezes
   linalg::HouseholderQr qr_l;   ///< damped or rank-deficient least squares
@@ -130,6 +131,9 @@ struct Workspace {
   bool has_bounds = false;
   Eigen::VectorXd y, drift;
   Eigen::VectorXd Ey, Cy;  ///< row values E y, C y at the solution (fill_results)
+  /// Per task of the user levels (in assembly order): the Task::revision its rows were assembled from
+  /// (0: none), valid while the scale is unchanged.
+  std::vector<std::uint64_t> assembled;
 
   ActiveSetWork as;
   RecursionWork rec;
