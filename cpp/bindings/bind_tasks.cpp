@@ -62,7 +62,8 @@ void bind_tasks(py::module_& m) {
       .def_property_readonly("n_dof", &Task::n_dof, "Columns of the Jacobian: the full model's zeta length.")
       .def_property_readonly("value", view(&Task::value), ref, "Task value sigma (value_size,) at the last update (m, rad or task units).")
       .def_property_readonly("jacobian", view(&Task::jacobian), ref, "Task Jacobian J (rows x n_dof) w.r.t. zeta_dot, full model, at the last update.")
-      .def_property_readonly("error", view(&Task::error), ref, "Equality: task-space error sigma_d - sigma (rows,), e.g. seed 000 eq 15.")
+      .def_property_readonly("error", view(&Task::error), ref, "Equality: task-space error sigma_d - sigma (rows,), e.g. seed 000 eq 15; inequality: the margin lower - "
+                             "sigma to a finite lower bound, 0 on a row without one. Always finite.")
       .def_property_readonly("lower", view(&Task::lower), ref, "Inequality: lower bounds on sigma (rows,; -inf where unbounded).")
       .def_property_readonly("upper", view(&Task::upper), ref, "Inequality: upper bounds on sigma (rows,; +inf where unbounded).")
       .def_property_readonly("drift", view(&Task::drift), ref, "Known task velocity not produced by this robot (rows,; moving target, other vehicle).")

@@ -5,8 +5,9 @@ has a fixed number of rows, and is refreshed with ``task.update(robot.core_data)
 ``robot.update(zeta)``. It then exposes read-only NumPy views (valid until its next update):
 
 - ``value`` sigma, ``jacobian`` J (rows x n_dof, w.r.t. zeta_dot over the full model: actuated and passive
-  columns), ``error`` (equality: sigma_d - sigma), ``lower`` / ``upper`` (inequality bounds on sigma),
-  ``drift`` (task motion caused by something else: a moving target, the other vehicle);
+  columns), ``error`` (equality: sigma_d - sigma; inequality: lower - sigma, 0 without a lower bound),
+  ``lower`` / ``upper`` (inequality bounds on sigma), ``drift`` (task motion caused by something else: a
+  moving target, the other vehicle);
 - the velocity-level rows a solver uses: equality ``J zeta_dot = target_velocity`` with
   ``target_velocity = feedforward + gain * error - drift`` (seed 002 eq 16); inequality
   ``velocity_lower <= J zeta_dot <= velocity_upper`` with ``gain * (bound - sigma) - drift``.

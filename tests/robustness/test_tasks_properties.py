@@ -107,3 +107,24 @@ def test_task_bounds_with_no_feasible_value():
     with pytest.raises(BoundsError, match="lower = \\+inf or upper = -inf"):
         limits.set_bounds(-inf, -inf)
     limits.set_bounds(-inf, inf)
+
+
+def test_inequality_error_without_lower_bound():
+    """An inequality row with lower = -inf (only an upper bound, or none) has error 0, not -inf: the fuzz
+    campaign found Manipulability.error = -inf after set_bounds(-inf, ...). With a finite lower bound the
+    error is the margin lower - value."""
+    ROBOT.update(np.array([0.3, -0.2, 0.5, 0.4, 0.0, 0.0, 0.1, 0.6, -0.8, 0.2]))
+    other = tasks.InterVehicleDistance(ROBOT, 10, 2.0, tasks.TaskKind.Inequality)
+    other.set_other(np.array([4.0, 4.0, 0.0]))
+    obstacle = tasks.ObstacleSphere(ROBOT, "ee", 0.3, 0.1, 1.0)
+    obstacle.set_obstacle(np.array([2.0, -1.0, 1.0]), radius=0.4)
+    for task in (other, obstacle, tasks.Manipulability(ROBOT, "ee", 0.01, False, 1.0)):
+        assert task.kind == tasks.TaskKind.Inequality
+        task.update(ROBOT.core_data)
+        assert np.all(task.error != 0.0)
+        np.testing.assert_allclose(task.error, task.lower - task.value[: task.rows], rtol=0, atol=1e-15)
+        for upper in (np.inf, 5.0):
+            task.set_bounds(np.full(task.rows, -np.inf), np.full(task.rows, upper))
+            task.update(ROBOT.core_data)
+            np.testing.assert_array_equal(task.error, np.zeros(task.rows))
+            assert np.all(task.velocity_lower == -np.inf)

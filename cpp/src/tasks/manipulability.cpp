@@ -49,7 +49,7 @@ void Manipulability::compute_rows(Eigen::LLT<Eigen::Matrix<double, M, M>>& llt) 
     regular = L_diag.minCoeff() > kSingularRatio * L_diag.maxCoeff();
   }
   value_[0] = mom;
-  error_[0] = lower_[0] - mom;
+  set_error_to_lower_margin();
   J_.setZero();
   if (!regular) return;  // numerically singular: m is rounding noise and has no usable gradient
   auto A_inv_J = A_inv_J_.topRows<M>();

@@ -43,7 +43,7 @@ void InterVehicleDistance::compute(const Data& data) {
   J_.row(0).head<3>() = 2.0 * d.transpose();
   J_other_.row(0).head<3>() = -2.0 * d.transpose();
   drift_[0] = J_other_.row(0).head<3>().dot(v_other_);
-  error_[0] = lower_[0] - value_[0];
+  set_error_to_lower_margin();
 }
 
 FieldOfView::FieldOfView(const Model& model, int frame, double gain)
@@ -115,7 +115,7 @@ void ObstacleSphere::compute(const Data& data) {
   value_[0] = dist - radius_;
   J_.row(0).noalias() = n.transpose() * J_frame_.topRows<3>();
   drift_[0] = -n.dot(velocity_);
-  error_[0] = lower_[0] - value_[0];
+  set_error_to_lower_margin();
 }
 
 }  // namespace aeroqp::tasks

@@ -78,6 +78,12 @@ void Task::update(const Data& data) {
   require_finite_rows();
 }
 
+void Task::set_error_to_lower_margin() {
+  for (int i = 0; i < rows_; ++i) {
+    error_[i] = kind_ == TaskKind::Inequality && std::isinf(lower_[i]) ? 0.0 : lower_[i] - value_[i];
+  }
+}
+
 void Task::require_finite_rows() const {
   // Finite but huge inputs (targets, references, feed-forwards, radii near DBL_MAX) can overflow; a solver
   // must never receive such rows. Bounds may be infinite (an unbounded side), but not NaN nor the wrong
@@ -86,7 +92,7 @@ void Task::require_finite_rows() const {
   if (!all_finite(value_)) bad = "value";
   else if (!constant_jacobian_ && !all_finite(J_)) bad = "Jacobian";
   else if (!all_finite(drift_)) bad = "drift";
-  else if (kind_ == TaskKind::Equality && !(all_finite(error_) && all_finite(target_velocity_))) bad = "error";
+  else if (!all_finite(error_) || (kind_ == TaskKind::Equality && !all_finite(target_velocity_))) bad = "error";
   else if (kind_ == TaskKind::Inequality) {
     for (int i = 0; i < rows_; ++i) {
       if (!(velocity_lower_[i] < std::numeric_limits<double>::infinity()) ||

@@ -4,7 +4,8 @@
 // allocating, then a solver reads:
 //   value()      sigma, the task function (value_size entries; equals rows() except for quaternion parts)
 //   jacobian()   J (rows x n_dof) w.r.t. zeta_dot, over the full model (actuated + non-actuated columns)
-//   error()      equality: task-space error sigma_d - sigma (rows), e.g. seed 000 eq 15
+//   error()      equality: task-space error sigma_d - sigma (rows), e.g. seed 000 eq 15; inequality: the
+//                margin lower - sigma to a finite lower bound, 0 on a row without one (always finite)
 //   lower()/upper()  inequality: bounds on sigma (rows; +-inf where unbounded)
 //   drift()      known task velocity not produced by this robot (moving target, other vehicle), rows
 //   target_velocity()  equality: b = sigma_d_dot + gain * error - drift   (seed 002 eq 16)
@@ -65,6 +66,9 @@ class Task {
  protected:
   /// Fills value_, J_ and (equality) error_ (and drift_ where the task has one) from `data`.
   virtual void compute(const Data& data) = 0;
+  /// error_ of a lower-bounded row: lower - sigma (> 0 while sigma is below its bound); 0 on an inequality
+  /// row whose lower bound is -inf (nothing to reach), so that error() stays finite.
+  void set_error_to_lower_margin();
 
   const Model& model_;
   Eigen::VectorXd value_;
@@ -75,7 +79,7 @@ class Task {
   bool constant_jacobian_ = false;
 
  private:
-  /// NonFiniteError naming `data` when an update overflowed (value, Jacobian, drift, velocity rows).
+  /// NonFiniteError naming `data` when an update overflowed (value, Jacobian, drift, error, velocity rows).
   void require_finite_rows() const;
 
   std::string name_;
