@@ -2,7 +2,10 @@
 calls, then the property tests of tests/robustness under the hypothesis "fuzz" profile; writes
 ``<out>/report.json`` and ``<out>/report.md`` (what ran, how many calls per API, what was found).
 
-    python bench/fuzz/run.py --calls 1000000 --out out/fuzz [--examples 3000] [--no-hypothesis]
+    python bench/fuzz/run.py --calls 1000000 --out out/fuzz [--examples 3000] [--no-hypothesis] [--seed N]
+
+``--seed`` fixes libFuzzer's mutation seed (default 0: a new one each run): the test suite's short campaign
+uses a fixed one, so it repeats the same inputs and cannot fail at random; exploring is ``make fuzz``'s job.
 
 The harness runs in a child process (niced): a crash there (a signal) is a finding too, its input saved by
 libFuzzer as ``<out>/crash-*``. Findings are replayable: ``AEROQP_FUZZ_RAISE=1 python
@@ -25,8 +28,9 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 
 
-def run_atheris(calls: int, out: Path, max_seconds: int) -> dict:
-    """Runs the harness until ``calls`` API calls (or ``max_seconds``); returns its statistics."""
+def run_atheris(calls: int, out: Path, max_seconds: int, mutation_seed: int = 0) -> dict:
+    """Runs the harness until ``calls`` API calls (or ``max_seconds``); returns its statistics.
+    ``mutation_seed`` is libFuzzer's: 0 draws a new one each run (exploration), another value repeats a run."""
     corpus = out / "corpus"
     corpus.mkdir(parents=True, exist_ok=True)
     seeds = random.Random(0)  # long random seed inputs: decoded, they reach every target's later arguments
@@ -52,6 +56,7 @@ def run_atheris(calls: int, out: Path, max_seconds: int) -> dict:
         "-max_len=4096",
         "-rss_limit_mb=4096",
         f"-max_total_time={max_seconds}",
+        f"-seed={mutation_seed}",
         f"-artifact_prefix={out}/",
     ]
     log = out / "atheris.log"
@@ -130,6 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--calls", type=int, default=1_000_000, help="API calls of the atheris campaign")
     parser.add_argument("--max-seconds", type=int, default=3600, help="time cap of the atheris campaign")
+    parser.add_argument("--seed", type=int, default=0, help="libFuzzer mutation seed (0: a new one each run)")
     parser.add_argument("--examples", type=int, default=3000, help="hypothesis examples per property")
     parser.add_argument("--no-hypothesis", action="store_true", help="skip the hypothesis run")
     parser.add_argument("--out", default="out/fuzz", help="output directory")
@@ -137,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     print(f"fuzz: atheris campaign, {args.calls} calls ...", flush=True)
-    report = {"atheris": run_atheris(args.calls, out, args.max_seconds)}
+    report = {"atheris": run_atheris(args.calls, out, args.max_seconds, args.seed)}
     if not args.no_hypothesis:
         print(f"fuzz: hypothesis properties, {args.examples} examples each ...", flush=True)
         report["hypothesis"] = run_hypothesis(args.examples)

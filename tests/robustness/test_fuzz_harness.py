@@ -18,10 +18,12 @@ def test_short_campaign(tmp_path):
     pytest.importorskip("atheris")
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p)  # the aeroqp this suite imports
-    # The layers whose fuzz findings are all fixed; `make fuzz` runs every target (hqp too) and reports.
+    # The layers whose fuzz findings are all fixed; `make fuzz` runs every target (hqp too) and reports. A fixed
+    # mutation seed: the suite repeats one campaign (a regression check); exploring is `make fuzz`'s job.
     env["AEROQP_FUZZ_TARGETS"] = "kinematics,dh,urdf,chain,tasks"
     proc = subprocess.run(
-        [sys.executable, str(ROOT / "bench/fuzz/run.py"), "--calls", "5000", "--no-hypothesis", "--out", str(tmp_path)],
+        [sys.executable, str(ROOT / "bench/fuzz/run.py"), "--calls", "5000", "--seed", "1", "--no-hypothesis",
+         "--out", str(tmp_path)],  # fmt: skip
         capture_output=True,
         text=True,
         env=env,
