@@ -40,22 +40,15 @@ class NormAccumulator {
   double scale_ = 0.0, ssq_ = 0.0;
 };
 
-/// Norm of the m values value(i): the plain sum of squares where it cannot have overflowed or lost
-/// underflowed squares, else accumulated without overflow (NormAccumulator: NaN and Inf count as +inf).
+/// Norm of the m values value(i): linalg::plain_norm_or, else accumulated without overflow
+/// (NormAccumulator: NaN and Inf count as +inf).
 template <typename Value>
 double norm_of(Index m, const Value& value) {
-  double ssq = 0.0;
-  for (Index i = 0; i < m; ++i) {
-    const double v = value(i);
-    ssq += v * v;
-  }
-  if (ssq >= 1e-280 && ssq <= 1e280) return std::sqrt(ssq);
-  Index zeros = 0;
-  while (zeros < m && value(zeros) == 0.0) ++zeros;
-  if (zeros == m) return 0.0;
-  NormAccumulator acc;
-  for (Index i = 0; i < m; ++i) acc.add(value(i));
-  return acc.value();
+  return linalg::plain_norm_or(m, value, [&] {
+    NormAccumulator acc;
+    for (Index i = 0; i < m; ++i) acc.add(value(i));
+    return acc.value();
+  });
 }
 
 /// a . y with finite a and y: when the plain sum overflows (+-inf, or NaN from inf - inf), it is recomputed

@@ -10,15 +10,8 @@
 namespace aeroqp::linalg {
 
 double column_norm(const double* x, Index m) {
-  double s = 0.0;
-  for (Index i = 0; i < m; ++i) s += x[i] * x[i];
-  // Below 1e280 no square overflowed; above 1e-280 the squares that underflowed (< 1e-307 each) are
-  // beneath the rounding of the sum.
-  if (s >= 1e-280 && s <= 1e280) return std::sqrt(s);
-  Index i = 0;
-  while (i < m && x[i] == 0.0) ++i;
-  if (i == m) return 0.0;
-  return Eigen::Map<const Eigen::VectorXd>(x, m).blueNorm();
+  return plain_norm_or(m, [x](Index i) { return x[i]; },
+                       [x, m] { return Eigen::Map<const Eigen::VectorXd>(x, m).blueNorm(); });
 }
 
 void ColumnPivoting::reserve(Index max_cols) {

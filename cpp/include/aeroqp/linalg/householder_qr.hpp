@@ -3,14 +3,31 @@
 // rows x cols matrix that fits the capacity allocates nothing. Used by the hierarchical solvers to get
 // rank, null-space bases and minimum-norm least-squares solutions of small dense blocks.
 #include <Eigen/Core>
+#include <cmath>
 #include <vector>
 
 namespace aeroqp::linalg {
 
 using Eigen::Index;
 
-/// |x| of m contiguous entries: the plain sum of squares where no square can have overflowed or weigh
-/// anything once underflowed, otherwise Eigen's scaled blueNorm (extreme scales, Inf, NaN).
+/// The norm of the m values value(i) (a callable) by their plain sum of squares where that is exact to
+/// rounding: below 1e280 no square overflowed, above 1e-280 the squares that underflowed (< 1e-307 each) are
+/// beneath the rounding of the sum. Otherwise 0 when every value is 0, else scaled(): a norm that is safe
+/// at extreme scales (and says what Inf and NaN give).
+template <typename Value, typename Scaled>
+double plain_norm_or(Index m, const Value& value, const Scaled& scaled) {
+  double ssq = 0.0;
+  for (Index i = 0; i < m; ++i) {
+    const double v = value(i);
+    ssq += v * v;
+  }
+  if (ssq >= 1e-280 && ssq <= 1e280) return std::sqrt(ssq);
+  Index zeros = 0;
+  while (zeros < m && value(zeros) == 0.0) ++zeros;
+  return zeros == m ? 0.0 : scaled();
+}
+
+/// |x| of m contiguous entries: plain_norm_or with Eigen's scaled blueNorm (extreme scales, Inf, NaN).
 double column_norm(const double* x, Index m);
 
 /// Column pivoting of a Householder QR (LAPACK xGEQP3), shared by HouseholderQr and hqp::WorkingSetQr: the
