@@ -37,6 +37,16 @@ if(AEROQP_SANITIZE)
 endif()
 
 # ---- the kernel: a plain C++ library, usable without Python -------------------------------------
+# Code generation of the kernel and the module (GCC): their loops run over 1-64 elements (task rows, DOF),
+# where the auto-vectorizer's versioning, peeling and epilogues cost more than they save, and alignment
+# padding only adds code to fetch. Measured with GCC 12 at -O3 (2026-12-17): instructions per solve -6 %
+# (bench_hqp uvms_eq_8 20.9k -> 19.7k, uvms_ineq_8 37.1k -> 35.0k), wall time 0.92-0.96x in bench_hqp and
+# in the peers harness. Eigen's own SIMD (intrinsics) is unaffected.
+set(AEROQP_CODEGEN_OPTIONS "")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(AEROQP_CODEGEN_OPTIONS -fno-tree-vectorize -falign-functions=1 -falign-loops=1 -falign-jumps=1
+    -falign-labels=1)
+endif()
 file(GLOB_RECURSE AEROQP_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp")
 add_library(aeroqp_core STATIC ${AEROQP_SOURCES})
 add_library(aeroqp::core ALIAS aeroqp_core)
@@ -46,7 +56,7 @@ target_include_directories(aeroqp_core PUBLIC
   $<INSTALL_INTERFACE:include>)
 # proxsuite is header-only and used only inside the library sources: not part of the exported interface.
 target_link_libraries(aeroqp_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:proxsuite::proxsuite>)
-target_compile_options(aeroqp_core PRIVATE -Wall -Wextra)
+target_compile_options(aeroqp_core PRIVATE -Wall -Wextra ${AEROQP_CODEGEN_OPTIONS})
 if(AEROQP_SANITIZE)
   # Whatever uses a sanitized kernel, installed consumers included, compiles and links with the same
   # sanitizers: Eigen's allocator differs under __SANITIZE_ADDRESS__ (a matrix the kernel allocates and the
@@ -65,6 +75,7 @@ if(AEROQP_BUILD_PYTHON)
   file(GLOB AEROQP_BINDINGS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/bindings/*.cpp")
   pybind11_add_module(_core ${AEROQP_BINDINGS})
   target_link_libraries(_core PRIVATE aeroqp_core)
+  target_compile_options(_core PRIVATE ${AEROQP_CODEGEN_OPTIONS})
   if(SKBUILD)
     install(TARGETS _core LIBRARY DESTINATION . COMPONENT python)
   endif()
