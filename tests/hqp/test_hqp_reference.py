@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hqp_problems import KINDS, bound_heavy_hierarchy, build, random_hierarchy
-from hqp_reference import level_value, lexicographic
+from hqp_reference import Level, level_value, lexicographic
 
 import aeroqp as aq
 
@@ -170,3 +170,29 @@ def test_status_names_the_infeasible_and_conflicting_levels() -> None:
         assert r.level_residuals[bad] >= np.sqrt(18.0) - 1e-9
         if bad == 0:
             assert r.level_residuals[bad] == pytest.approx(np.sqrt(18.0), rel=1e-9)
+
+
+def test_warm_equality_level_below_active_bounds_matches_reference() -> None:
+    # Level 0 leaves x0 at its upper bound; level 1 (an equality level, nothing guessed after a cycle where it
+    # released that bound) moves x0 off it when its target t > 1, and would push x0 beyond it when t < 1:
+    # the warm start's lean step drops the inherited working set and checks every bound, and when it fails
+    # the iterations run from there. Each cycle against the level-by-level reference.
+    n = 3
+    lb, ub = -np.ones(n), np.array([0.5, 2.0, 1.0])
+    levels = [
+        Level(np.array([[1.0, 1.0, 0.0]]), np.array([1.5]), np.zeros((0, n)), np.zeros(0), np.zeros(0)),
+        Level(np.array([[0.0, 1.0, 0.0]]), np.array([1.0]), np.zeros((0, n)), np.zeros(0), np.zeros(0)),
+        Level(np.array([[0.0, 0.0, 1.0]]), np.array([0.3]), np.zeros((0, n)), np.zeros(0), np.zeros(0)),
+    ]
+    h = aq.HQP(n, backend="active_set", lower=lb, upper=ub)
+    eqs = [aq.Equality(L.E, L.f) for L in levels]
+    for e in eqs:
+        h.add_level([e])
+    for k in range(40):
+        levels[1].f = np.array([1.2 + 0.6 * np.sin(0.5 * k)])
+        eqs[1].update(b=levels[1].f)
+        x = h.solve()
+        assert h.results.status == "solved", f"cycle {k}"
+        ref = lexicographic(n, levels, lb, ub)
+        np.testing.assert_allclose(x, ref.x, atol=1e-9, err_msg=f"cycle {k}")
+        np.testing.assert_allclose([level_value(L, x) for L in levels], ref.values, atol=1e-12, err_msg=f"cycle {k}")

@@ -33,6 +33,27 @@ constexpr double kElimFloor = 1e-6;
 
 std::size_t at(Index i) { return static_cast<std::size_t>(i); }
 
+// Matrix entries below which a product with a vector is coefficient-based (inlined): on the active set's
+// small blocks the set-up of Eigen's matrix-vector kernel costs more than its arithmetic, and a step that
+// never enters that kernel keeps it out of the instruction cache; larger blocks (50 variables) use it.
+constexpr Index kInlineProduct = 256;
+
+/// dst <- A x (accumulate: dst + alpha A x).
+template <class Dst, class Lhs, class Rhs>
+void times(Dst&& dst, const Lhs& A, const Rhs& x, bool accumulate = false, double alpha = 1.0) {
+  if (A.size() < kInlineProduct) {
+    if (accumulate) {
+      dst.noalias() += alpha * A.lazyProduct(x);
+    } else {
+      dst.noalias() = A.lazyProduct(x);
+    }
+  } else if (accumulate) {
+    dst.noalias() += alpha * A * x;
+  } else {
+    dst.noalias() = A * x;
+  }
+}
+
 /// Row `row` of M times v, for the row's unit column j (find_unit_rows): one product for a selection row
 /// (the same value as the full dot product, whose other terms are exact zeros).
 double row_dot(const Eigen::MatrixXd& M, Index j, Index row, const Eigen::VectorXd& v) {
@@ -504,7 +525,7 @@ void ActiveSetLevels::build_objective() {
     const Index row = eb_ + i;
     a_.OZ.row(mo_).head(r) = a_.EZ.row(i).head(r);
     a_.obj_target[mo_] = w_.f[row];
-    a_.res[mo_] = w_.f[row] - w_.E.row(row).dot(w_.y);
+    a_.res[mo_] = w_.f[row] - row_dot(w_.E, a_.E_unit[at(row)], row, w_.y);
     a_.obj_norm[mo_] = w_.E_norm[row];
     a_.obj_rows[static_cast<std::size_t>(mo_)] = row;
     ++mo_;
@@ -525,7 +546,7 @@ void ActiveSetLevels::build_objective() {
 void ActiveSetLevels::refresh_residuals() {
   for (Index i = 0; i < mo_; ++i) {
     const Index row = a_.obj_rows[static_cast<std::size_t>(i)];
-    a_.res[i] = a_.obj_target[i] - (row >= 0 ? w_.E.row(row).dot(w_.y) : a_.Cy[~row]);
+    a_.res[i] = a_.obj_target[i] - (row >= 0 ? row_dot(w_.E, a_.E_unit[at(row)], row, w_.y) : a_.Cy[~row]);
   }
 }
 
@@ -557,36 +578,40 @@ void ActiveSetLevels::eqp() {
     refresh_residuals();
   }
   const Index rp = r - nw;
-  // (O Z)^T with Q_W^T applied: its first nw rows act on z, the other rp rows on the free part u.
+  // (O Z)^T with Q_W^T applied: its first nw rows act on z, the other rp rows on the free part u. When the
+  // working set fixes every free direction (rp = 0) there is no u: neither MT nor g is needed, and MT keeps
+  // the state mt_applied records for the next EQP of the level.
   auto MT = a_.MT.topLeftCorner(r, mo_);
   auto g = a_.g.head(mo_);
-  g = a_.res.head(mo_);
-  const Index to_apply = mt_dirty_ ? nw : nw - a_.mt_applied;
-  if (rp > 0 && mo_ > 0 && 2 * rp * nw + rp * mo_ < 2 * to_apply * mo_) {
-    // Many objective rows, few free directions (a large objective near a vertex): form the null space N_W
-    // of the working set instead of reflecting every objective row; only the free rows of MT are needed.
-    auto NW = a_.NW.topLeftCorner(r, rp);
-    NW.setZero();
-    NW.bottomRows(rp).setIdentity();
-    a_.qr_w.apply_q_columns(NW, 0, nw);
-    MT.bottomRows(rp).noalias() = NW.transpose() * a_.OZ.topLeftCorner(mo_, r).transpose();
-    auto yz = a_.dy.head(r);
-    yz.head(nw) = z;
-    yz.tail(rp).setZero();
-    a_.qr_w.apply_q(yz);
-    g.noalias() -= a_.OZ.topLeftCorner(mo_, r) * yz;
-    mt_dirty_ = true;
-  } else {
-    if (mt_dirty_) {
-      MT = a_.OZ.topLeftCorner(mo_, r).transpose();
-      a_.mt_applied = 0;
-      mt_dirty_ = false;
+  if (rp > 0) {
+    g = a_.res.head(mo_);
+    const Index to_apply = mt_dirty_ ? nw : nw - a_.mt_applied;
+    if (mo_ > 0 && 2 * rp * nw + rp * mo_ < 2 * to_apply * mo_) {
+      // Many objective rows, few free directions (a large objective near a vertex): form the null space N_W
+      // of the working set instead of reflecting every objective row; only the free rows of MT are needed.
+      auto NW = a_.NW.topLeftCorner(r, rp);
+      NW.setZero();
+      NW.bottomRows(rp).setIdentity();
+      a_.qr_w.apply_q_columns(NW, 0, nw);
+      MT.bottomRows(rp).noalias() = NW.transpose() * a_.OZ.topLeftCorner(mo_, r).transpose();
+      auto yz = a_.dy.head(r);
+      yz.head(nw) = z;
+      yz.tail(rp).setZero();
+      a_.qr_w.apply_q(yz);
+      g.noalias() -= a_.OZ.topLeftCorner(mo_, r) * yz;
+      mt_dirty_ = true;
+    } else {
+      if (mt_dirty_) {
+        MT = a_.OZ.topLeftCorner(mo_, r).transpose();
+        a_.mt_applied = 0;
+        mt_dirty_ = false;
+      }
+      if (a_.mt_applied < nw) {
+        a_.qr_w.apply_qt_columns(MT, a_.mt_applied, nw);
+        a_.mt_applied = nw;
+      }
+      if (nw > 0) times(g, MT.topRows(nw).transpose(), z, true, -1.0);
     }
-    if (a_.mt_applied < nw) {
-      a_.qr_w.apply_qt_columns(MT, a_.mt_applied, nw);
-      a_.mt_applied = nw;
-    }
-    if (nw > 0) g.noalias() -= MT.topRows(nw).transpose() * z;
   }
   auto u = a_.u.head(rp);
   objective_qr_reusable_ = false;
@@ -621,7 +646,7 @@ void ActiveSetLevels::eqp() {
   if (z_identity_) {
     a_.d = dy;
   } else {
-    a_.d.noalias() = Z * dy;
+    times(a_.d, Z, dy);
   }
   const Index rows = ib_ + mi_;
   if (rows > 0) c_times(0, rows, a_.d, a_.Cd);
@@ -785,7 +810,7 @@ bool ActiveSetLevels::eqp_eliminated() {
     objective_qr_reusable_ = p == 0 && mo_ > 0;
   }
   a_.d = a_.dp;
-  if (p > 0) a_.d.noalias() += N * u;
+  if (p > 0) times(a_.d, N, u, true);
   const Index rows = ib_ + mi_;
   if (rows > 0) c_times(0, rows, a_.d, a_.Cd);
   eliminated_ = eliminated_in_level_ = true;
@@ -816,7 +841,7 @@ bool ActiveSetLevels::multipliers_eliminated(Index& worst) {
   // |Z^T grad| and |Z_j| from Y (Z Z^T + Y Y^T = I): products with the n - r columns of Y, not the r of Z.
   auto nu = a_.nu.head(ny);
   auto yg = a_.grad.head(ny);
-  yg.noalias() = a_.Y.leftCols(ny).transpose() * gy;
+  times(yg, a_.Y.leftCols(ny).transpose(), gy);
   const double gnorm = std::sqrt(std::max(0.0, gy.squaredNorm() - yg.squaredNorm()));
   if (ny > 0) {
     auto x = a_.tmp.head(nf);
@@ -913,11 +938,11 @@ bool ActiveSetLevels::multipliers_ok(Index& worst) {
   auto resid = a_.tmp.head(mo_);
   for (Index i = 0; i < mo_; ++i) {
     const Index row = a_.obj_rows[static_cast<std::size_t>(i)];
-    const double v = row >= 0 ? w_.E.row(row).dot(w_.y) : a_.Cy[~row];
+    const double v = row >= 0 ? row_dot(w_.E, a_.E_unit[at(row)], row, w_.y) : a_.Cy[~row];
     resid[i] = v - a_.obj_target[i];
   }
   auto grad = a_.grad.head(r);
-  grad.noalias() = a_.OZ.topLeftCorner(mo_, r).transpose() * resid;
+  times(grad, a_.OZ.topLeftCorner(mo_, r).transpose(), resid);
   if (lambda_ > 0.0) {
     a_.hat.head(n_) = w_.y - a_.y0;
     grad.noalias() += (lambda_ * lambda_) * (a_.Z.leftCols(r).transpose() * a_.hat.head(n_));
@@ -992,15 +1017,24 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
     soft_from_values();
     return 0;
   }
-  const bool guessed = s_.warm_start && a_.guess_valid && a_.guess_count[static_cast<std::size_t>(k)] > 0;
-  if (mi_ == 0 && a_.ws.empty() && lambda_ == 0.0 && !guessed && solve_equalities()) return 1;
-  const int cap = iteration_cap(s_, w_, me_ + mi_);
+  const bool warm = s_.warm_start && a_.guess_valid;
+  const bool guessed = warm && a_.guess_count[static_cast<std::size_t>(k)] > 0;
   int it = 0;
+  // An equality level with nothing guessed: the warm trial would be the EQP from an empty working set, which
+  // is the lean equality step; that runs in its place (the inherited working set dropped as the trial would)
+  // and, when it fails, the iterations below start without repeating it. Cold, only from an empty one.
+  const bool lean = mi_ == 0 && lambda_ == 0.0 && !guessed && (warm || a_.ws.empty());
+  if (lean) {
+    clear_ws();
+    ++it;
+    if (solve_equalities()) return it;
+  }
+  const int cap = iteration_cap(s_, w_, me_ + mi_);
   // Keep the working set inherited from the level above (active at the current y) for the cold path.
   a_.ws_init.assign(a_.ws.begin(), a_.ws.end());
   a_.ws_init_side.assign(a_.ws_side.begin(), a_.ws_side.end());
   bool done = false;
-  if (s_.warm_start && a_.guess_valid) {
+  if (warm && !lean) {
     clear_ws();
     const std::size_t base = static_cast<std::size_t>(k) * static_cast<std::size_t>(n_);
     for (Index i = 0; i < a_.guess_count[static_cast<std::size_t>(k)]; ++i) {
@@ -1018,7 +1052,7 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
     // members not yet at their bound are driven there by the EQP steps (feasible all the way, since they
     // start inside their bounds), so a cycle whose active set changed by a few constraints costs a few
     // iterations instead of a cold start. Cold: the working set inherited from the level above.
-    if (!(s_.warm_start && a_.guess_valid)) {
+    if (!warm) {
       clear_ws();
       for (std::size_t i = 0; i < a_.ws_init.size(); ++i) add_ws(a_.ws_init[i], a_.ws_init_side[i]);
     }
