@@ -1,7 +1,9 @@
 // The hierarchical solvers from C++ (no Python): backends agree on small hierarchies, priorities hold,
 // statuses and typed errors.
+#include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 
 #include "aeroqp/errors.hpp"
 #include "aeroqp/hqp/redundancy.hpp"
@@ -149,6 +151,16 @@ void test_strided_inputs_are_checked_where_they_point() {
   CHECK(nonfinite);
 }
 
+/// The solver kept across updates gives the x of a fresh solver with its settings on p (names the step if not).
+void agrees_with_fresh(Solver& kept, const Problem& p, const char* what) {
+  Solver fresh;
+  fresh.settings = kept.settings;
+  const VectorXd x = kept.solve(p).x;
+  const VectorXd ref = fresh.solve(p).x;
+  CHECK((x - ref).norm() <= 1e-12 * (1.0 + ref.norm()));
+  if ((x - ref).norm() > 1e-12 * (1.0 + ref.norm())) std::printf("  a kept solver differs from a fresh one: %s\n", what);
+}
+
 void test_updates_between_solves() {
   // One solver across in-place updates (the assembly copies a task's rows again only when the task or the
   // scale changed) equals a fresh solver on the same data after each update.
@@ -161,14 +173,7 @@ void test_updates_between_solves() {
     Solver kept;
     kept.settings.backend = backend;
     kept.settings.metric = VectorXd::Constant(n, 1.0);
-    auto agrees = [&](const char* what) {
-      Solver fresh;
-      fresh.settings = kept.settings;
-      const VectorXd x = kept.solve(p).x;
-      const VectorXd ref = fresh.solve(p).x;
-      CHECK((x - ref).norm() <= 1e-12 * (1.0 + ref.norm()));
-      if ((x - ref).norm() > 1e-12 * (1.0 + ref.norm())) std::printf("  updates between solves: %s\n", what);
-    };
+    auto agrees = [&](const char* what) { agrees_with_fresh(kept, p, what); };
     agrees("first solve");
     kept.settings.metric = VectorXd::LinSpaced(n, 0.5, 2.0);  // same size: no new setup, a new scale
     agrees("metric");
@@ -186,6 +191,57 @@ void test_updates_between_solves() {
     CHECK((x - fresh.solve(copy).x).norm() <= 1e-12 * (1.0 + x.norm()));
     agrees("back to the original");
   }
+}
+
+void test_selection_rows_between_solves() {
+  // A task whose rows turn from selection rows (one nonzero each) into dense ones and back between solves:
+  // the active set finds the unit columns of the rewritten rows again (it keeps those of unchanged tasks),
+  // so one solver equals a fresh one at each step.
+  const int n = 6;
+  Problem p(n);
+  const int l0 = p.add_level(), l1 = p.add_level(), l2 = p.add_level();
+  p.add_equality(l0, random(2, n), random(2, 1).col(0));
+  MatrixXd S = MatrixXd::Zero(2, n);
+  S(0, 1) = 1.0;
+  S(1, 4) = -2.0;
+  const TaskId t1 = p.add_equality(l1, S, random(2, 1).col(0));
+  p.add_equality(l2, random(1, n), random(1, 1).col(0));
+  Solver kept;
+  kept.settings.backend = Backend::ActiveSet;
+  auto agrees = [&](const char* what) { agrees_with_fresh(kept, p, what); };
+  agrees("selection rows");
+  p.set_matrix(t1, random(2, n));
+  agrees("dense rows");
+  p.set_matrix(t1, S);
+  agrees("selection rows again");
+}
+
+void test_settings_checked_at_every_solve() {
+  // NaN, +inf and out-of-range settings throw BoundsError naming the field, also on a solver that has
+  // solved before with good ones.
+  Problem p(2);
+  p.add_equality(p.add_level(), MatrixXd::Identity(2, 2), VectorXd::Zero(2));
+  Solver solver;
+  solver.solve(p);
+  auto refused = [&](void (*set)(Settings&), const char* message) {
+    Settings good = solver.settings;
+    set(solver.settings);
+    bool named = false;
+    try {
+      solver.solve(p);
+    } catch (const aeroqp::BoundsError& e) {
+      named = std::string(e.what()).find(message) != std::string::npos;
+    }
+    solver.settings = good;
+    CHECK(named);
+    if (!named) std::printf("  settings not refused: %s\n", message);
+  };
+  refused([](Settings& s) { s.rank_tol = INFINITY; }, "settings.rank_tol must be finite and >= 0");
+  refused([](Settings& s) { s.slack_tol = NAN; }, "settings.slack_tol must be finite and >= 0");
+  refused([](Settings& s) { s.truncation = -1.0; }, "settings.truncation must be finite and >= 0");
+  refused([](Settings& s) { s.cascade.eps_abs = 0.0; }, "settings.cascade.eps_abs must be finite and > 0");
+  refused([](Settings& s) { s.activation.dt = INFINITY; }, "settings.activation.dt must be finite and > 0");
+  CHECK(solver.solve(p).status == SolveStatus::Solved);
 }
 
 void test_algorithm1() {
@@ -208,6 +264,8 @@ int main() {
   test_errors();
   test_strided_inputs_are_checked_where_they_point();
   test_updates_between_solves();
+  test_selection_rows_between_solves();
+  test_settings_checked_at_every_solve();
   test_algorithm1();
   return aeroqp_test::report("test_hqp");
 }

@@ -33,15 +33,17 @@ constexpr double kElimFloor = 1e-6;
 
 std::size_t at(Index i) { return static_cast<std::size_t>(i); }
 
-// Matrix entries below which a product with a vector is coefficient-based (inlined): on the active set's
-// small blocks the set-up of Eigen's matrix-vector kernel costs more than its arithmetic, and a step that
-// never enters that kernel keeps it out of the instruction cache; larger blocks (50 variables) use it.
+// Below these sizes a product is coefficient-based (inlined): on the active set's small blocks the set-up
+// of Eigen's kernels costs more than their arithmetic, and a step that never enters them keeps them out of
+// the instruction cache; larger blocks (50 variables) use them. With a vector: matrix entries; with a
+// matrix: multiply-adds (a 6-D task over 50 variables pays for the blocked kernel's packing).
 constexpr Index kInlineProduct = 256;
+constexpr Index kInlineBlockProduct = 4096;
 
-/// dst <- A x (accumulate: dst + alpha A x).
+/// dst <- A x (accumulate: dst + alpha A x); x a vector or a matrix.
 template <class Dst, class Lhs, class Rhs>
 void times(Dst&& dst, const Lhs& A, const Rhs& x, bool accumulate = false, double alpha = 1.0) {
-  if (A.size() < kInlineProduct) {
+  if (x.cols() == 1 ? A.size() < kInlineProduct : A.size() * x.cols() < kInlineBlockProduct) {
     if (accumulate) {
       dst.noalias() += alpha * A.lazyProduct(x);
     } else {
@@ -60,9 +62,9 @@ double row_dot(const Eigen::MatrixXd& M, Index j, Index row, const Eigen::Vector
   return j >= 0 ? M(row, j) * v[j] : (j == -2 ? 0.0 : M.row(row).dot(v));
 }
 
-void find_unit_rows(const Eigen::MatrixXd& M, Index rows, std::vector<Index>& unit) {
-  // The first `rows` rows of M.
-  for (Index i = 0; i < rows; ++i) {
+void find_unit_rows(const Eigen::MatrixXd& M, Index begin, Index rows, std::vector<Index>& unit) {
+  // Rows [begin, begin + rows) of M.
+  for (Index i = begin; i < begin + rows; ++i) {
     Index j = -2;
     for (Index c = 0; c < M.cols(); ++c) {
       if (M(i, c) == 0.0) continue;
@@ -146,8 +148,6 @@ class ActiveSetLevels {
   // in N coordinates over elim_p_ free directions, with the first elim_members_ working-set members fixed.
   bool eliminated_ = false, eliminated_in_level_ = false;
   Index elim_members_ = 0, elim_p_ = 0;
-  // The current level's equality / inequality rows that are not selection rows.
-  Index dense_e_ = 0, dense_c_ = 0;
 };
 
 bool ActiveSetLevels::usable(Index id, int side) const {
@@ -319,13 +319,7 @@ void ActiveSetLevels::rows_times(const Eigen::MatrixXd& M, const std::vector<Ind
     return;
   }
   if (dense) {
-    // Small blocks: a coefficient-based product (no packing); larger ones (a 6-D task over 50 variables)
-    // go through the blocked kernel, which is then several times cheaper per multiply-add.
-    if (rows * r * M.cols() < 4096) {
-      out.topLeftCorner(rows, r).noalias() = M.middleRows(begin, rows).lazyProduct(Z);
-    } else {
-      out.topLeftCorner(rows, r).noalias() = M.middleRows(begin, rows) * Z;
-    }
+    times(out.topLeftCorner(rows, r), M.middleRows(begin, rows), Z);
     return;
   }
   for (Index i = 0; i < rows; ++i) {
@@ -424,7 +418,7 @@ void ActiveSetLevels::update_null_space(const WorkingSetQr& qr) {
   } else {
     auto B = a_.GT.topLeftCorner(r, r_new);
     qr.complement_basis(B);
-    a_.Znew.leftCols(r_new).noalias() = a_.Z.leftCols(r) * B;
+    times(a_.Znew.leftCols(r_new), a_.Z.leftCols(r), B);
     a_.Z.swap(a_.Znew);
     a_.y_valid = false;  // Y would need the other k columns of Q: a second product as large
   }
@@ -469,7 +463,7 @@ void ActiveSetLevels::update_null_space_past_working_set() {
   B.topRows(nw).setZero();
   a_.qr_m.complement_basis(B.bottomRows(rp));
   a_.qr_w.apply_q_columns(B, 0, nw);
-  a_.Znew.leftCols(r_new).noalias() = a_.Z.leftCols(r) * B;
+  times(a_.Znew.leftCols(r_new), a_.Z.leftCols(r), B);
   a_.Z.swap(a_.Znew);
   a_.r = r_new;
 }
@@ -489,9 +483,6 @@ void ActiveSetLevels::begin_level(int k) {
   obj_dirty_ = mt_dirty_ = true;
   // Values of this level's rows (apply_step only keeps the rows of the levels solved so far current).
   if (mi_ > 0) c_times(ib_, mi_, w_.y, a_.Cy);
-  dense_e_ = dense_c_ = 0;
-  for (Index i = eb_; i < eb_ + me_; ++i) dense_e_ += a_.E_unit[at(i)] == -1;
-  for (Index i = ib_; i < ib_ + mi_; ++i) dense_c_ += a_.C_unit[at(i)] == -1;
   if (z_identity_) {  // rows times the identity
     if (me_ > 0) a_.EZ.topRows(me_) = w_.E.middleRows(eb_, me_);
     if (mi_ > 0) a_.CZ.topRows(mi_) = w_.C.middleRows(ib_, mi_);
@@ -730,7 +721,10 @@ bool ActiveSetLevels::eqp_eliminated() {
   // Worth it when the working set's QR has many members to factorize (the first EQP of a level) or the
   // objective rows are selection rows; not to add one member to a dense objective (the incremental QR then
   // costs one reflection per objective row, elimination a product of every dense row with N).
-  const Index dense = dense_e_ + (any_soft ? dense_c_ : 0), mo = me_ + (any_soft ? mi_ : 0);
+  Index dense = 0;  // the objective rows that are not selection rows
+  for (Index i = eb_; i < eb_ + me_; ++i) dense += a_.E_unit[at(i)] == -1;
+  for (Index i = ib_; i < ib_ + mi_ && any_soft; ++i) dense += a_.C_unit[at(i)] == -1;
+  const Index mo = me_ + (any_soft ? mi_ : 0);
   const Index pending = eliminated_in_level_ ? 1 : nw - a_.qr_w.size();
   if (dense * n_ * p + nf * ny * (ny + p) > pending * r * (nw + mo)) return false;
   if (ny > 0) {
@@ -1187,7 +1181,7 @@ void ActiveSetLevels::finish_level(int k) {
       }
       auto B = a_.GT.topLeftCorner(p, r_new);
       a_.qr_m.complement_basis(B);
-      a_.Znew.leftCols(r_new).noalias() = a_.N.leftCols(p) * B;
+      times(a_.Znew.leftCols(r_new), a_.N.leftCols(p), B);
       a_.Z.swap(a_.Znew);
       a_.r = r_new;
       a_.y_valid = false;
@@ -1220,7 +1214,8 @@ SolveStatus ActiveSetLevels::run(Results& res) {
   // Start from the point of the bounds closest to 0 (feasible for level 0's hard constraints).
   w_.y.setZero();
   if (w_.has_bounds) w_.y = w_.y.cwiseMax(w_.lb).cwiseMin(w_.ub);
-  a_.Z.setIdentity();
+  a_.Z.setZero();  // the identity: a zero fill and the diagonal cost less than setIdentity's per-entry test
+  a_.Z.diagonal().setOnes();
   a_.r = n_;
   z_identity_ = true;
   // Y (the frozen rows' span) is only of use to variable elimination, on bounds and inequality rows.
@@ -1236,10 +1231,18 @@ SolveStatus ActiveSetLevels::run(Results& res) {
       }
     }
   }
-  // The minimum-norm level's rows are the identity (their unit columns set once, by setup_active_set).
-  const bool norm_last = !w_.levels.empty() && w_.levels.back().source == kNormLevel;
-  find_unit_rows(w_.E, norm_last ? w_.levels.back().eq_begin : w_.E.rows(), a_.E_unit);
-  find_unit_rows(w_.C, w_.C.rows(), a_.C_unit);
+  // Unit columns of the rows the assembly rewrote since they were last found; the lock level's rows are
+  // rewritten every cycle, the minimum-norm level's are the identity (set once, by setup_active_set).
+  for (std::size_t t = 0; t < w_.task_rows.size(); ++t) {
+    const Workspace::TaskRows& rows = w_.task_rows[t];
+    if (a_.unit_writes[t] == rows.writes) continue;
+    a_.unit_writes[t] = rows.writes;
+    find_unit_rows(rows.eq ? w_.E : w_.C, rows.first, rows.rows, rows.eq ? a_.E_unit : a_.C_unit);
+  }
+  if (w_.lock_level >= 0) {
+    const EffectiveLevel& lock = w_.levels[static_cast<std::size_t>(w_.lock_level)];
+    find_unit_rows(w_.E, lock.eq_begin, lock.eq_rows, a_.E_unit);
+  }
   if (w_.C.rows() > 0) c_times(0, w_.C.rows(), w_.y, a_.Cy);
   SolveStatus status = SolveStatus::Solved;
   res.iterations = 0;
@@ -1315,6 +1318,7 @@ void setup_active_set(Workspace& w) {
     for (Index i = 0; i < n; ++i) a.E_unit[static_cast<std::size_t>(e.eq_begin + i)] = i;
   }
   a.C_unit.assign(static_cast<std::size_t>(mc), -1);
+  a.unit_writes.assign(w.task_rows.size(), 0);
   a.basis_unit.assign(static_cast<std::size_t>(n), -1);
   a.gt_norm.setZero(n);
   a.frozen_var.assign(static_cast<std::size_t>(n), 0);

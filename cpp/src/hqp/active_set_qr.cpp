@@ -9,7 +9,9 @@ namespace aeroqp::hqp {
 using Eigen::Index;
 
 namespace {
-constexpr Index kShortReflector = 16;  // essential parts up to this length are applied in plain loops
+// Essential parts up to this length are applied in plain scalar loops; longer ones by Eigen's vectorized dot
+// and axpy, cheaper from about 9 entries on (a sweep over n = 16 and 32 in bench_hqp).
+constexpr Index kShortReflector = 8;
 }  // namespace
 
 void WorkingSetQr::reserve(Index max_rows, Index max_cols) {

@@ -143,6 +143,7 @@ void setup_levels(const Problem& p, const Settings& s, Backend backend, Workspac
   std::size_t tasks = 0;
   for (int l = 0; l < p.num_levels(); ++l) tasks += p.level(l).tasks.size();
   w.assembled.assign(tasks, 0);
+  w.task_rows.assign(tasks, Workspace::TaskRows{});
   w.drift.setZero(std::max<Index>(p.n_full() - n, 1));
   for (const EffectiveLevel& e : w.levels) {
     if (e.source == kNormLevel) {
@@ -206,6 +207,11 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
       const Index first = eq ? er : ir, m = t.rows();
       (eq ? er : ir) += m;
       auto rows = (eq ? w.E : w.C).middleRows(first, m);
+      Workspace::TaskRows& written = w.task_rows[task];
+      written.eq = eq;
+      written.first = first;
+      written.rows = m;
+      std::uint64_t& assembled = w.assembled[task++];
       if (t.full_model) {
         // Actuated columns in scaled variables; seed 000 eq 12: the non-actuated part J_u zeta_u_dot is a
         // known drift moved to the right-hand side.
@@ -231,7 +237,6 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
         }
         // A task on the actuated columns: its rows are copied (column by column, in plain loops: the blocks
         // are a few rows tall) only when the task or the scale changed since the last assembly.
-        std::uint64_t& assembled = w.assembled[task++];
         if (same_scale && assembled == t.revision) continue;
         assembled = t.revision;
         Eigen::MatrixXd& dst = eq ? w.E : w.C;
@@ -248,6 +253,7 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
       }
       // Row norms after the weights.
       (eq ? w.E_norm : w.C_norm).segment(first, m) = rows.rowwise().norm();
+      ++written.writes;
     }
   }
   if (w.has_bounds) {

@@ -1,5 +1,6 @@
 #include "aeroqp/hqp/settings.hpp"
 
+#include <cfloat>
 #include <cmath>
 
 #include "aeroqp/errors.hpp"
@@ -17,11 +18,16 @@ constexpr BackendName kBackends[] = {
     {Backend::Recursion, "recursion"}, {Backend::Nsb, "nsb"},              {Backend::Activation, "activation"},
 };
 
+// Every solve validates the settings: the checks are two comparisons each (NaN fails both, +inf the
+// second), the message is only built on failure, out of line.
+[[noreturn]] void fail(const char* field, const char* requirement) {
+  throw BoundsError(std::string("settings.") + field + requirement);
+}
 void require_nonneg(double v, const char* field) {
-  if (!std::isfinite(v) || v < 0.0) throw BoundsError(std::string("settings.") + field + " must be finite and >= 0");
+  if (!(v >= 0.0 && v <= DBL_MAX)) fail(field, " must be finite and >= 0");
 }
 void require_pos(double v, const char* field) {
-  if (!std::isfinite(v) || !(v > 0.0)) throw BoundsError(std::string("settings.") + field + " must be finite and > 0");
+  if (!(v > 0.0 && v <= DBL_MAX)) fail(field, " must be finite and > 0");
 }
 }  // namespace
 

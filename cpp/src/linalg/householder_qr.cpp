@@ -20,45 +20,6 @@ void ColumnPivoting::reserve(Index max_cols) {
   perm_.assign(static_cast<std::size_t>(norms_.size()), 0);
 }
 
-void ColumnPivoting::start(Eigen::Ref<Eigen::MatrixXd> a, bool norms) {
-  for (Index j = 0; j < a.cols(); ++j) {
-    perm_[static_cast<std::size_t>(j)] = j;
-    if (norms) norms_[j] = ref_[j] = column_norm(a.col(j).data(), a.rows());
-  }
-}
-
-bool ColumnPivoting::pivot(Eigen::Ref<Eigen::MatrixXd> a, Index k, double tol) {
-  Index best = k;
-  for (Index j = k + 1; j < a.cols(); ++j) {
-    if (norms_[j] > norms_[best]) best = j;
-  }
-  if (norms_[best] <= tol) return false;
-  if (best != k) {
-    a.col(k).swap(a.col(best));
-    std::swap(norms_[k], norms_[best]);
-    std::swap(ref_[k], ref_[best]);
-    std::swap(perm_[static_cast<std::size_t>(k)], perm_[static_cast<std::size_t>(best)]);
-  }
-  return true;
-}
-
-void ColumnPivoting::downdate(Eigen::Ref<Eigen::MatrixXd> a, Index k) {
-  // A downdated norm below this fraction of its reference is recomputed (the xGEQP3 safeguard).
-  const double recompute = std::sqrt(std::numeric_limits<double>::epsilon());
-  const Index m = a.rows();
-  for (Index j = k + 1; j < a.cols(); ++j) {
-    if (norms_[j] == 0.0) continue;
-    const double ratio = std::abs(a(k, j)) / norms_[j];
-    const double t = std::max(0.0, 1.0 - ratio * ratio);
-    const double scaled = norms_[j] / ref_[j];
-    if (t * scaled * scaled <= recompute) {
-      norms_[j] = ref_[j] = column_norm(a.col(j).data() + k + 1, m - k - 1);
-    } else {
-      norms_[j] *= std::sqrt(t);
-    }
-  }
-}
-
 void HouseholderQr::reserve(Index max_rows, Index max_cols, Index max_rhs_cols) {
   qr_.setZero(std::max<Index>(max_rows, 1), std::max<Index>(max_cols, 1));
   tau_.setZero(std::max<Index>(std::min(max_rows, max_cols), 1));

@@ -65,6 +65,7 @@ struct ActiveSetWork {
   /// Per row of E and of C: the column of its only nonzero entry (selection rows of joint-limit and posture
   /// tasks: their product with Z is one row of Z), -1 for a row with several, -2 for a zero row.
   std::vector<Index> E_unit, C_unit;
+  std::vector<std::uint64_t> unit_writes;  ///< per task: the Workspace::TaskRows::writes they were found at
   std::vector<Index> basis_unit;  ///< per column of Z (or N) when a signed selection: the row of its nonzero
   std::vector<std::int8_t> frozen_var;  ///< per variable: selected alone by a row the level freezes (scratch)
   WorkingSetQr qr_m, qr_f;      ///< pivoted QR of the reduced objective / of the rows a level freezes
@@ -134,6 +135,14 @@ struct Workspace {
   /// Per task of the user levels (in assembly order): the Task::revision its rows were assembled from
   /// (0: none), valid while the scale is unchanged.
   std::vector<std::uint64_t> assembled;
+  /// Per task (same order): where its rows are in E or C, and how many assemblies rewrote them; what is
+  /// derived from the rows (the active set's unit columns) is kept against that count.
+  struct TaskRows {
+    bool eq = true;
+    Index first = 0, rows = 0;
+    std::uint64_t writes = 0;
+  };
+  std::vector<TaskRows> task_rows;
 
   ActiveSetWork as;
   RecursionWork rec;
