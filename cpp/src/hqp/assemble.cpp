@@ -142,7 +142,6 @@ void setup_levels(const Problem& p, const Settings& s, Backend backend, Workspac
   w.Cy.setZero(in);
   std::size_t tasks = 0;
   for (int l = 0; l < p.num_levels(); ++l) tasks += p.level(l).tasks.size();
-  w.assembled.assign(tasks, 0);
   w.task_rows.assign(tasks, Workspace::TaskRows{});
   w.drift.setZero(std::max<Index>(p.n_full() - n, 1));
   for (const EffectiveLevel& e : w.levels) {
@@ -207,11 +206,10 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
       const Index first = eq ? er : ir, m = t.rows();
       (eq ? er : ir) += m;
       auto rows = (eq ? w.E : w.C).middleRows(first, m);
-      Workspace::TaskRows& written = w.task_rows[task];
+      Workspace::TaskRows& written = w.task_rows[task++];
       written.eq = eq;
       written.first = first;
       written.rows = m;
-      std::uint64_t& assembled = w.assembled[task++];
       if (t.full_model) {
         // Actuated columns in scaled variables; seed 000 eq 12: the non-actuated part J_u zeta_u_dot is a
         // known drift moved to the right-hand side.
@@ -237,8 +235,8 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
         }
         // A task on the actuated columns: its rows are copied (column by column, in plain loops: the blocks
         // are a few rows tall) only when the task or the scale changed since the last assembly.
-        if (same_scale && assembled == t.revision) continue;
-        assembled = t.revision;
+        if (same_scale && written.revision == t.revision) continue;
+        written.revision = t.revision;
         Eigen::MatrixXd& dst = eq ? w.E : w.C;
         for (Index j = 0; j < n; ++j) {
           const double* from = t.matrix.col(j).data();

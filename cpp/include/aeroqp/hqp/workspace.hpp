@@ -132,15 +132,14 @@ struct Workspace {
   bool has_bounds = false;
   Eigen::VectorXd y, drift;
   Eigen::VectorXd Ey, Cy;  ///< row values E y, C y at the solution (fill_results)
-  /// Per task of the user levels (in assembly order): the Task::revision its rows were assembled from
-  /// (0: none), valid while the scale is unchanged.
-  std::vector<std::uint64_t> assembled;
-  /// Per task (same order): where its rows are in E or C, and how many assemblies rewrote them; what is
-  /// derived from the rows (the active set's unit columns) is kept against that count.
+  /// Per task of the user levels (in assembly order): where its rows are in E or C, how many assemblies
+  /// rewrote them (what is derived from the rows, the active set's unit columns, is kept against that
+  /// count) and the Task::revision they were copied from (0: none; valid while the scale is unchanged).
   struct TaskRows {
     bool eq = true;
     Index first = 0, rows = 0;
     std::uint64_t writes = 0;
+    std::uint64_t revision = 0;
   };
   std::vector<TaskRows> task_rows;
 
