@@ -33,29 +33,6 @@ constexpr double kElimFloor = 1e-6;
 
 std::size_t at(Index i) { return static_cast<std::size_t>(i); }
 
-// Below these sizes a product is coefficient-based (inlined): on the active set's small blocks the set-up
-// of Eigen's kernels costs more than their arithmetic, and a step that never enters them keeps them out of
-// the instruction cache; larger blocks (50 variables) use them. With a vector: matrix entries; with a
-// matrix: multiply-adds (a 6-D task over 50 variables pays for the blocked kernel's packing).
-constexpr Index kInlineProduct = 256;
-constexpr Index kInlineBlockProduct = 4096;
-
-/// dst <- A x (accumulate: dst + alpha A x); x a vector or a matrix.
-template <class Dst, class Lhs, class Rhs>
-void times(Dst&& dst, const Lhs& A, const Rhs& x, bool accumulate = false, double alpha = 1.0) {
-  if (x.cols() == 1 ? A.size() < kInlineProduct : A.size() * x.cols() < kInlineBlockProduct) {
-    if (accumulate) {
-      dst.noalias() += alpha * A.lazyProduct(x);
-    } else {
-      dst.noalias() = A.lazyProduct(x);
-    }
-  } else if (accumulate) {
-    dst.noalias() += alpha * A * x;
-  } else {
-    dst.noalias() = A * x;
-  }
-}
-
 /// Row `row` of M times v, for the row's unit column j (find_unit_rows): one product for a selection row
 /// (the same value as the full dot product, whose other terms are exact zeros).
 double row_dot(const Eigen::MatrixXd& M, Index j, Index row, const Eigen::VectorXd& v) {

@@ -7,6 +7,30 @@
 
 namespace aeroqp::hqp::detail {
 
+// Small products (the active set's blocks, the result fill).
+// Below these sizes a product is coefficient-based (inlined): on the active set's small blocks the set-up
+// of Eigen's kernels costs more than their arithmetic, and a step that never enters them keeps them out of
+// the instruction cache; larger blocks (50 variables) use them. With a vector: matrix entries; with a
+// matrix: multiply-adds (a 6-D task over 50 variables pays for the blocked kernel's packing).
+constexpr Index kInlineProduct = 256;
+constexpr Index kInlineBlockProduct = 4096;
+
+/// dst <- A x (accumulate: dst + alpha A x); x a vector or a matrix.
+template <class Dst, class Lhs, class Rhs>
+void times(Dst&& dst, const Lhs& A, const Rhs& x, bool accumulate = false, double alpha = 1.0) {
+  if (x.cols() == 1 ? A.size() < kInlineProduct : A.size() * x.cols() < kInlineBlockProduct) {
+    if (accumulate) {
+      dst.noalias() += alpha * A.lazyProduct(x);
+    } else {
+      dst.noalias() = A.lazyProduct(x);
+    }
+  } else if (accumulate) {
+    dst.noalias() += alpha * A * x;
+  } else {
+    dst.noalias() = A * x;
+  }
+}
+
 // assemble.cpp
 void setup_levels(const Problem& problem, const Settings& settings, Backend backend, Workspace& w);
 void size_results(const Problem& problem, const Workspace& w, Results& res);
