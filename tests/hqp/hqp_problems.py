@@ -124,6 +124,49 @@ def bound_heavy_hierarchy(seed: int):
     return n, levels, lb, ub
 
 
+def selection_levels_hierarchy(seed: int):
+    """(n, levels, lb, ub) whose top equality levels are selection rows (a yaw, a vehicle position): scaled
+    and signed, some on a variable a level above already selected, some repeating a variable within the level,
+    some with a coefficient below the rank tolerance; with a dense level and a posture task between and below
+    them, sometimes under a level of inequality rows and narrow variable bounds that the selected targets
+    press against."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(4, 11))
+    none = np.zeros((0, n)), np.zeros(0)
+    levels: list[Level] = []
+    if rng.random() < 0.4:
+        C, lo, up = _inequality(rng, int(rng.integers(1, 3)), n)
+        levels.append(Level(*none, C, lo, up))
+    selected: list[int] = []
+    for _ in range(int(rng.integers(1, 4))):
+        rows = int(rng.integers(1, 4))
+        cols = rng.choice(n, size=rows, replace=False)
+        if selected and rng.random() < 0.3:
+            cols[0] = rng.choice(selected)  # frozen above: a zero row in the null space
+        if rows > 1 and rng.random() < 0.15:
+            cols[-1] = cols[0]  # the same variable twice in one level
+        selected.extend(int(c) for c in cols)
+        coef = rng.choice([-1.0, 1.0], rows) * rng.uniform(0.5, 2.0, rows)
+        if rows > 1 and rng.random() < 0.15:
+            coef[-1] = 1e-13  # below the rank tolerance: left out of the level's factorization
+        E = np.zeros((rows, n))
+        E[np.arange(rows), cols] = coef
+        weight = rng.uniform(0.5, 2.0, rows) if rng.random() < 0.3 else None
+        levels.append(Level(E, 2.0 * rng.standard_normal(rows), *none, np.zeros(0), weight=weight))
+        if rng.random() < 0.3:
+            me = int(rng.integers(1, 3))
+            levels.append(Level(_matrix(rng, me, n), rng.standard_normal(me), *none, np.zeros(0)))
+    me = int(rng.integers(1, n))
+    levels.append(Level(_matrix(rng, me, n), rng.standard_normal(me), *none, np.zeros(0)))
+    posture = np.eye(n)[rng.permutation(n)[: int(rng.integers(1, n + 1))]]
+    levels.append(Level(posture, rng.standard_normal(posture.shape[0]), *none, np.zeros(0)))
+    lb = ub = None
+    if rng.random() < 0.5:
+        lb = -rng.uniform(0.2, 1.5, n)
+        ub = rng.uniform(0.2, 1.5, n)
+    return n, levels, lb, ub
+
+
 def build(n: int, levels: list[Level], lb, ub, **options) -> aq.HQP:
     h = aq.HQP(n, lower=lb, upper=ub, **options)
     for L in levels:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hqp_problems import KINDS, bound_heavy_hierarchy, build, random_hierarchy
+from hqp_problems import KINDS, bound_heavy_hierarchy, build, random_hierarchy, selection_levels_hierarchy
 from hqp_reference import Level, level_value, lexicographic
 
 import aeroqp as aq
@@ -104,6 +104,57 @@ def test_many_active_bounds_match_reference() -> None:
         np.testing.assert_allclose(ours, ref.values, rtol=TOL, atol=TOL, err_msg=f"seed {seed}")
         np.testing.assert_allclose(x, ref.x, atol=1e-6, err_msg=f"seed {seed}")
     assert len(cascade_seeds) <= 20, cascade_seeds
+
+
+def test_selection_levels_match_reference() -> None:
+    # Equality levels of selection rows while the null space is still a selection of the variables: the
+    # active set solves them and updates the null space without a factorization (also on repeated, frozen
+    # and negligible rows, and under variable bounds that the selected targets would break). Against the
+    # level-by-level reference, over three warm-started cycles with moving targets. Where that reference fails
+    # or ends lexicographically worse (its Clarabel QPs at active bounds: 17 of the 900 solves), the proxqp
+    # cascade is the reference, on the levels without their rows below the rank tolerance (which it would
+    # keep as constraints).
+    cascade_solves = []
+    for seed in range(300):
+        n, levels, lb, ub = selection_levels_hierarchy(seed)
+        h = aq.HQP(n, backend="active_set", lower=lb, upper=ub)
+        eqs = []
+        for L in levels:
+            tasks = []
+            if L.E.shape[0]:
+                eqs.append((L, aq.Equality(L.E, L.f, weight=L.weight)))
+                tasks.append(eqs[-1][1])
+            if L.C.shape[0]:
+                tasks.append(aq.Inequality(L.C, L.lower, L.upper))
+            h.add_level(tasks)
+        for cycle in range(3):
+            for i, (L, e) in enumerate(eqs):
+                L.f = L.f + 0.3 * np.sin(cycle + i + np.arange(L.f.size))
+                e.update(b=L.f)
+            x = h.solve()
+            err = f"seed {seed} cycle {cycle}"
+            assert h.results.status == "solved", err
+            ours = np.array([level_value(L, x) for L in levels])
+            try:
+                ref = lexicographic(n, levels, lb, ub)
+                differ = np.flatnonzero(np.abs(ours - ref.values) > TOL * (1.0 + np.abs(ref.values)))
+                if differ.size == 0 or ours[differ[0]] > ref.values[differ[0]]:
+                    np.testing.assert_allclose(ours, ref.values, rtol=TOL, atol=TOL, err_msg=err)
+                    np.testing.assert_allclose(x, ref.x, atol=1e-6, err_msg=err)
+                    continue
+            except RuntimeError:
+                pass
+            cascade_solves.append((seed, cycle))
+            kept = []
+            for L in levels:
+                rows = np.abs(L.E).max(axis=1, initial=0.0) > 1e-9
+                weight = None if L.weight is None else L.weight[rows]
+                kept.append(Level(L.E[rows], L.f[rows], L.C, L.lower, L.upper, weight))
+            x_c = build(n, kept, lb, ub, backend="cascade").solve()
+            values = [np.array([level_value(L, v) for L in kept]) for v in (x, x_c)]
+            np.testing.assert_allclose(values[0], values[1], rtol=TOL_CASCADE, atol=TOL_CASCADE, err_msg=err)
+            np.testing.assert_allclose(x, x_c, atol=1e-5, err_msg=err)
+    assert len(cascade_solves) <= 30, cascade_solves
 
 
 def test_many_active_bounds_warm_equals_cold() -> None:

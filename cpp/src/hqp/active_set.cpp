@@ -72,9 +72,15 @@ class ActiveSetLevels {
 
   void begin_level(int k);
   void rows_times(const Eigen::MatrixXd& M, const std::vector<Index>& unit, Index begin, Index rows,
-                  const Eigen::MatrixXd& basis, Index cols, Eigen::MatrixXd& out) const;
+                  const Eigen::MatrixXd& basis, Index cols, const Index* selection,
+                  Eigen::MatrixXd& out) const;
   void c_times(Index begin, Index rows, const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
-  bool selection_basis(const Eigen::MatrixXd& basis, Index cols) const;
+  static bool selection_basis(const Eigen::MatrixXd& basis, Index cols, std::vector<Index>& unit);
+  void z_changed();
+  template <class Dst, class Rhs>
+  void z_times(Dst&& dst, const Rhs& B) const;
+  bool selection_step();
+  void drop_frozen_columns();
   void update_null_space(const WorkingSetQr& qr);
   bool working_set_rows_frozen(Index members);
   void update_null_space_past_working_set();
@@ -119,6 +125,12 @@ class ActiveSetLevels {
   bool objective_spans_ = false;
   // Z is still the identity (nothing frozen yet this solve): products with it are copies.
   bool z_identity_ = true;
+  // Z is a signed selection (z_unit, z_col; implicit while Z is the identity): products with it are scaled
+  // copies of rows or columns.
+  bool z_selection_ = true;
+  // The level's rows were selection rows solved on a signed-selection Z (selection_step): it froze the
+  // columns in frozen_cols, which the null-space update drops.
+  bool selection_step_ = false;
   // The objective rows (OZ) must be rebuilt (new level, soft states changed); MT must be rebuilt from OZ.
   bool obj_dirty_ = true, mt_dirty_ = true;
   // The last EQP eliminated the fixed variables (eqp_eliminated): its objective, qr_m and multipliers are
@@ -279,18 +291,19 @@ void ActiveSetLevels::apply_step(double t) {
 }
 
 void ActiveSetLevels::rows_times(const Eigen::MatrixXd& M, const std::vector<Index>& unit, Index begin,
-                                 Index rows, const Eigen::MatrixXd& basis, Index cols,
+                                 Index rows, const Eigen::MatrixXd& basis, Index cols, const Index* selection,
                                  Eigen::MatrixXd& out) const {
   // out (rows x cols) = M.middleRows(begin, rows) Z with Z the first cols columns of basis (Z or N), row by
-  // row: a selection row is one scaled row of Z.
+  // row: a selection row is one scaled row of Z. selection: when basis is a signed selection, per column the
+  // row of its nonzero (else nullptr).
   const Index r = cols;
   const auto Z = basis.leftCols(r);
   bool dense = true;
   for (Index i = 0; i < rows && dense; ++i) dense = unit[static_cast<std::size_t>(begin + i)] == -1;
-  if (dense && rows >= 3 && selection_basis(basis, r)) {
+  if (dense && rows >= 3 && selection != nullptr) {
     // Z a signed selection: each column of the product is one scaled column of M.
     for (Index c = 0; c < r; ++c) {
-      const Index j = a_.basis_unit[at(c)];
+      const Index j = selection[c];
       out.col(c).head(rows) = basis(j, c) * M.col(j).segment(begin, rows);
     }
     return;
@@ -312,10 +325,9 @@ void ActiveSetLevels::rows_times(const Eigen::MatrixXd& M, const std::vector<Ind
   }
 }
 
-bool ActiveSetLevels::selection_basis(const Eigen::MatrixXd& basis, Index cols) const {
-  // True when each of the first cols columns of basis has one nonzero entry (its row in basis_unit): Z stays a
-  // signed selection of the variables while the levels above froze selection rows only (a yaw, a vehicle
-  // position). A dense basis is told from its first column's first entries.
+bool ActiveSetLevels::selection_basis(const Eigen::MatrixXd& basis, Index cols, std::vector<Index>& unit) {
+  // True when each of the first cols columns of basis has one nonzero entry (its row in unit). A dense basis
+  // is told from its first column's first entries.
   for (Index c = 0; c < cols; ++c) {
     const double* z = basis.col(c).data();
     Index j = -1;
@@ -325,9 +337,42 @@ bool ActiveSetLevels::selection_basis(const Eigen::MatrixXd& basis, Index cols) 
       j = i;
     }
     if (j < 0) return false;
-    a_.basis_unit[at(c)] = j;
+    unit[at(c)] = j;
   }
   return true;
+}
+
+void ActiveSetLevels::z_changed() {
+  // After a null-space update by a product or a factorization: Z stays a signed selection when it was one
+  // and the level froze selection rows only (through the general path: under active constraints, say);
+  // the scan confirms it and finds its columns.
+  bool selection = z_selection_ && a_.r > 0;
+  for (Index i = eb_; i < eb_ + me_ && selection; ++i) selection = a_.E_unit[at(i)] >= 0;
+  for (Index i = ib_; i < ib_ + mi_ && selection; ++i) selection = a_.hard[at(i)] || a_.C_unit[at(i)] >= 0;
+  z_selection_ = selection && selection_basis(a_.Z, a_.r, a_.z_unit);
+  if (!z_selection_) return;
+  std::fill(a_.z_col.begin(), a_.z_col.end(), Index{-1});
+  for (Index c = 0; c < a_.r; ++c) a_.z_col[at(a_.z_unit[at(c)])] = c;
+}
+
+template <class Dst, class Rhs>
+void ActiveSetLevels::z_times(Dst&& dst, const Rhs& B) const {
+  // dst (n x B.cols()) <- Z B with Z the first B.rows() columns: on the identity a copy, on a signed
+  // selection each row of dst is a scaled row of B or zero.
+  const Index r = B.rows();
+  if (z_identity_) {
+    dst = B;
+    return;
+  }
+  if (!z_selection_) {
+    times(dst, a_.Z.leftCols(r), B);
+    return;
+  }
+  dst.setZero();
+  for (Index c = 0; c < r; ++c) {
+    const Index j = a_.z_unit[at(c)];
+    dst.row(j) = a_.Z(j, c) * B.row(c);
+  }
 }
 
 void ActiveSetLevels::c_times(Index begin, Index rows, const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
@@ -395,11 +440,12 @@ void ActiveSetLevels::update_null_space(const WorkingSetQr& qr) {
   } else {
     auto B = a_.GT.topLeftCorner(r, r_new);
     qr.complement_basis(B);
-    times(a_.Znew.leftCols(r_new), a_.Z.leftCols(r), B);
+    z_times(a_.Znew.leftCols(r_new), B);
     a_.Z.swap(a_.Znew);
     a_.y_valid = false;  // Y would need the other k columns of Q: a second product as large
   }
   a_.r = r_new;
+  z_changed();
 }
 
 bool ActiveSetLevels::working_set_rows_frozen(Index members) {
@@ -430,9 +476,9 @@ void ActiveSetLevels::update_null_space_past_working_set() {
   // last EQP computed (qr_m). Z <- Z Q_W [0; last columns of Q_M]: no refactorization of F.
   const Index r = a_.r, nw = a_.qr_w.size(), rp = r - nw;
   const Index r_new = rp > 0 && !objective_spans_ ? rp - a_.qr_m.size() : 0;
-  z_identity_ = false;
   if (r_new == 0) {
     a_.r = 0;
+    z_identity_ = false;
     return;
   }
   a_.y_valid = false;  // its complement would cost a product as large as the update
@@ -440,9 +486,11 @@ void ActiveSetLevels::update_null_space_past_working_set() {
   B.topRows(nw).setZero();
   a_.qr_m.complement_basis(B.bottomRows(rp));
   a_.qr_w.apply_q_columns(B, 0, nw);
-  times(a_.Znew.leftCols(r_new), a_.Z.leftCols(r), B);
+  z_times(a_.Znew.leftCols(r_new), B);
   a_.Z.swap(a_.Znew);
   a_.r = r_new;
+  z_identity_ = false;
+  z_changed();
 }
 
 void ActiveSetLevels::begin_level(int k) {
@@ -453,7 +501,7 @@ void ActiveSetLevels::begin_level(int k) {
   mi_ = e.in_rows;
   const Index r = a_.r;
   a_.y0 = w_.y;
-  objective_qr_reusable_ = false;
+  objective_qr_reusable_ = selection_step_ = false;
   eliminated_ = eliminated_in_level_ = false;
   a_.gt_count = 0;
   a_.qr_w.reset(r);
@@ -464,8 +512,9 @@ void ActiveSetLevels::begin_level(int k) {
     if (me_ > 0) a_.EZ.topRows(me_) = w_.E.middleRows(eb_, me_);
     if (mi_ > 0) a_.CZ.topRows(mi_) = w_.C.middleRows(ib_, mi_);
   } else {
-    if (r > 0 && me_ > 0) rows_times(w_.E, a_.E_unit, eb_, me_, a_.Z, r, a_.EZ);
-    if (r > 0 && mi_ > 0) rows_times(w_.C, a_.C_unit, ib_, mi_, a_.Z, r, a_.CZ);
+    const Index* selection = z_selection_ ? a_.z_unit.data() : nullptr;
+    if (r > 0 && me_ > 0) rows_times(w_.E, a_.E_unit, eb_, me_, a_.Z, r, selection, a_.EZ);
+    if (r > 0 && mi_ > 0) rows_times(w_.C, a_.C_unit, ib_, mi_, a_.Z, r, selection, a_.CZ);
   }
   lambda_ = 0.0;
   if (e.source < 0 || s_.damping.mode == linalg::DampingMode::None) return;
@@ -611,11 +660,7 @@ void ActiveSetLevels::eqp() {
   dy.head(nw) = z;
   dy.tail(rp) = u;
   if (nw > 0) a_.qr_w.apply_q(dy);
-  if (z_identity_) {
-    a_.d = dy;
-  } else {
-    times(a_.d, Z, dy);
-  }
+  z_times(a_.d, dy);
   const Index rows = ib_ + mi_;
   if (rows > 0) c_times(0, rows, a_.d, a_.Cd);
 }
@@ -746,8 +791,12 @@ bool ActiveSetLevels::eqp_eliminated() {
   }
   // Objective rows in N coordinates (equalities, then soft-active inequalities); g = their residuals after
   // dp. The level's rows times N as blocks (the soft rows picked from all of C's).
-  if (p > 0 && me_ > 0) rows_times(w_.E, a_.E_unit, eb_, me_, a_.N, p, a_.OZ);
-  if (p > 0 && any_soft) rows_times(w_.C, a_.C_unit, ib_, mi_, a_.N, p, a_.CN);
+  // N a signed selection pays (a column copy per column) on 3 or more dense rows, as rows_times takes it.
+  const bool blocks = me_ >= 3 || (any_soft && mi_ >= 3);
+  const bool n_selection = p > 0 && blocks && selection_basis(a_.N, p, a_.basis_unit);
+  const Index* selection = n_selection ? a_.basis_unit.data() : nullptr;
+  if (p > 0 && me_ > 0) rows_times(w_.E, a_.E_unit, eb_, me_, a_.N, p, selection, a_.OZ);
+  if (p > 0 && any_soft) rows_times(w_.C, a_.C_unit, ib_, mi_, a_.N, p, selection, a_.CN);
   mo_ = 0;
   for (Index i = 0; i < me_; ++i) {
     const Index row = eb_ + i;
@@ -1075,7 +1124,8 @@ bool ActiveSetLevels::solve_equalities() {
   // A level of equality rows with nothing active and no damping: its step is the minimum-norm least-squares
   // solution over y + Z u, the level's optimum when it keeps every hard constraint (what the general path's
   // first EQP and ratio test would conclude), from one pivoted QR of (E_k Z)^T that the null-space update
-  // reuses. Otherwise y is restored and the general path runs.
+  // reuses (selection rows on a signed-selection Z need none: selection_step). Otherwise y is restored and
+  // the general path runs.
   const Index r = a_.r;
   mo_ = me_;
   for (Index i = 0; i < me_; ++i) {
@@ -1084,13 +1134,12 @@ bool ActiveSetLevels::solve_equalities() {
     a_.obj_norm[i] = w_.E_norm[row];
     a_.g[i] = w_.f[row] - row_dot(w_.E, a_.E_unit[at(row)], row, w_.y);
   }
-  a_.qr_m.matrix(r, me_) = a_.EZ.topLeftCorner(me_, r).transpose();
-  least_squares_free(r);
-  if (z_identity_) {
-    a_.d = a_.u.head(r);
-  } else {
-    a_.d.noalias() = a_.Z.leftCols(r) * a_.u.head(r);
+  const bool selection = selection_step();
+  if (!selection) {
+    a_.qr_m.matrix(r, me_) = a_.EZ.topLeftCorner(me_, r).transpose();
+    least_squares_free(r);
   }
+  z_times(a_.d, a_.u.head(r));
   if (!a_.d.allFinite()) return false;
   if (ib_ > 0) c_times(0, ib_, a_.d, a_.Cd);
   apply_step(1.0);
@@ -1100,7 +1149,86 @@ bool ActiveSetLevels::solve_equalities() {
     return false;
   }
   objective_qr_reusable_ = true;
+  selection_step_ = selection;
   return true;
+}
+
+bool ActiveSetLevels::selection_step() {
+  // Selection rows on distinct variables, Z a signed selection: (E_k Z)^T has one nonzero m_i =
+  // E(row_i, j_i) Z(j_i, c_i) per column, the columns are orthogonal, and its pivoted QR keeps those with
+  // |m_i| > tol (its reflectors are exact signed swaps): the minimum-norm step is u_{c_i} = g_i / m_i, the
+  // values the QR gives, and the level freezes columns c_i of Z. False (nothing set) when the rows are not
+  // such, or two select the same variable.
+  if (!z_selection_) return false;
+  Index marked = 0;
+  bool distinct = true;
+  for (; marked < me_; ++marked) {
+    const Index j = a_.E_unit[at(eb_ + marked)];
+    distinct = j >= 0 && !a_.frozen_var[at(j)];
+    if (!distinct) break;
+    a_.frozen_var[at(j)] = 1;
+  }
+  for (Index i = 0; i < marked; ++i) a_.frozen_var[at(a_.E_unit[at(eb_ + i)])] = 0;
+  if (!distinct) return false;
+  const double tol = std::max(s_.rank_tol * a_.obj_norm.head(me_).maxCoeff(), s_.truncation);
+  auto u = a_.u.head(a_.r);
+  u.setZero();
+  a_.frozen_cols.clear();
+  for (Index i = 0; i < me_; ++i) {
+    const Index row = eb_ + i, j = a_.E_unit[at(row)], c = z_identity_ ? j : a_.z_col[at(j)];
+    if (c < 0) continue;  // a variable the levels above froze: the row is zero in Z coordinates
+    const double m = w_.E(row, j) * a_.Z(j, c);
+    if (!(std::abs(m) > tol)) continue;
+    u[c] = a_.g[i] / m;
+    a_.frozen_cols.push_back(c);
+  }
+  return true;
+}
+
+void ActiveSetLevels::drop_frozen_columns() {
+  // The null-space update after selection_step: the level's rows span exactly the directions of the frozen
+  // columns, so Z loses them (what is left stays a signed selection, each column moved by its one nonzero).
+  // Y gains them while the frozen rows are few, as in update_null_space.
+  const Index r = a_.r, k = static_cast<Index>(a_.frozen_cols.size()), r_new = r - k;
+  if (k == 0) return;
+  if (r_new == 0) {
+    a_.r = 0;
+    z_identity_ = false;
+    return;
+  }
+  if (z_identity_) {  // z_unit and z_col are implicit on the identity
+    for (Index j = 0; j < n_; ++j) a_.z_unit[at(j)] = a_.z_col[at(j)] = j;
+    z_identity_ = false;
+  }
+  if (a_.y_valid && 2 * k <= r_new) {
+    for (Index i = 0; i < k; ++i) {
+      const Index c = a_.frozen_cols[at(i)], j = a_.z_unit[at(c)];
+      auto y = a_.Y.col(n_ - r + i);
+      y.setZero();
+      y[j] = a_.Z(j, c);
+    }
+  } else {
+    a_.y_valid = false;
+  }
+  for (Index c : a_.frozen_cols) {
+    const Index j = a_.z_unit[at(c)];
+    a_.Z(j, c) = 0.0;
+    a_.z_col[at(j)] = -1;
+    a_.z_unit[at(c)] = -1;
+  }
+  Index kept = 0;
+  for (Index c = 0; c < r; ++c) {
+    const Index j = a_.z_unit[at(c)];
+    if (j < 0) continue;
+    if (kept != c) {
+      a_.Z(j, kept) = a_.Z(j, c);
+      a_.Z(j, c) = 0.0;
+      a_.z_unit[at(kept)] = j;
+      a_.z_col[at(j)] = kept;
+    }
+    ++kept;
+  }
+  a_.r = r_new;
 }
 
 void ActiveSetLevels::finish_level(int k) {
@@ -1144,6 +1272,10 @@ void ActiveSetLevels::finish_level(int k) {
   }
   // No level below: nothing uses the null space any more.
   if (r == 0 || mf == 0 || k + 1 == static_cast<int>(w_.levels.size())) return;
+  if (selection_step_) {
+    drop_frozen_columns();
+    return;
+  }
   // Null-space update Z <- Z B, B an orthonormal basis of the complement of the frozen rows (in Z coords).
   const bool reuse = objective_qr_reusable_ && objective_is_frozen && mo_ == mf;
   if (eliminated_) {
@@ -1162,6 +1294,7 @@ void ActiveSetLevels::finish_level(int k) {
       a_.Z.swap(a_.Znew);
       a_.r = r_new;
       a_.y_valid = false;
+      z_changed();
       return;
     }
   } else if (reuse && a_.qr_w.size() > 0 && working_set_rows_frozen(a_.qr_w.size())) {
@@ -1194,7 +1327,7 @@ SolveStatus ActiveSetLevels::run(Results& res) {
   a_.Z.setZero();  // the identity: a zero fill and the diagonal cost less than setIdentity's per-entry test
   a_.Z.diagonal().setOnes();
   a_.r = n_;
-  z_identity_ = true;
+  z_identity_ = z_selection_ = true;
   // Y (the frozen rows' span) is only of use to variable elimination, on bounds and inequality rows.
   a_.y_valid = w_.has_bounds || w_.C.rows() > 0;
   std::fill(a_.hard.begin(), a_.hard.end(), std::int8_t{0});
@@ -1297,6 +1430,10 @@ void setup_active_set(Workspace& w) {
   a.C_unit.assign(static_cast<std::size_t>(mc), -1);
   a.unit_writes.assign(w.task_rows.size(), 0);
   a.basis_unit.assign(static_cast<std::size_t>(n), -1);
+  a.z_unit.assign(static_cast<std::size_t>(n), -1);
+  a.z_col.assign(static_cast<std::size_t>(n), -1);
+  a.frozen_cols.clear();
+  a.frozen_cols.reserve(static_cast<std::size_t>(n));
   a.gt_norm.setZero(n);
   a.frozen_var.assign(static_cast<std::size_t>(n), 0);
   a.gt_count = 0;

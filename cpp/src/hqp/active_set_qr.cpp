@@ -9,8 +9,9 @@ namespace aeroqp::hqp {
 using Eigen::Index;
 
 namespace {
-// Essential parts up to this length are applied in plain scalar loops; longer ones by Eigen's vectorized dot
-// and axpy, cheaper from about 9 entries on (a sweep over n = 16 and 32 in bench_hqp).
+// Essential parts up to this length are applied by pairs of entries (linalg::short_dot, short_axpy); longer
+// ones by Eigen's vectorized dot and axpy, cheaper from about 9 entries on (a sweep over n = 16 and 32 in
+// bench_hqp).
 constexpr Index kShortReflector = 8;
 }  // namespace
 
@@ -53,12 +54,9 @@ void WorkingSetQr::reflect(Index j, double* x) const {
     tail -= s * ve;
     return;
   }
-  // Plain loops on short vectors, where Eigen's vectorized reductions cost more in set-up than in arithmetic.
-  double s = x[j];
-  for (Index i = j + 1; i < rows_; ++i) s += v[i] * x[i];
-  s *= tau;
+  const double s = tau * (x[j] + linalg::short_dot(v + j + 1, x + j + 1, m));
   x[j] -= s;
-  for (Index i = j + 1; i < rows_; ++i) x[i] -= s * v[i];
+  linalg::short_axpy(s, v + j + 1, x + j + 1, m);
 }
 
 double WorkingSetQr::make_reflector(Index k) {
@@ -76,15 +74,21 @@ double WorkingSetQr::make_reflector(Index k) {
   double beta = big * std::sqrt(1.0 + small * small);
   if (x0 >= 0.0) beta = -beta;
   const double inv = 1.0 / (x0 - beta);
-  Index nonzero = -1, count = 0;
-  for (Index i = k + 1; i < rows_; ++i) {
-    x[i] *= inv;
-    if (x[i] != 0.0) {
-      nonzero = i;
-      ++count;
+  double* v = x + k + 1;
+  Index i = 0;
+  for (; i + 2 <= m; i += 2) linalg::PairMap(v + i) *= inv;
+  if (i < m) v[i] *= inv;
+  // The row of the only nonzero entry, if one (a dense column is told from its first two entries).
+  Index single = -1;
+  for (Index j = k + 1; j < rows_; ++j) {
+    if (x[j] == 0.0) continue;
+    if (single >= 0) {
+      single = -1;
+      break;
     }
+    single = j;
   }
-  single_[static_cast<std::size_t>(k)] = count == 1 ? nonzero : -1;
+  single_[static_cast<std::size_t>(k)] = single;
   tau_[k] = (beta - x0) / beta;
   x[k] = beta;
   return beta;

@@ -10,8 +10,8 @@
 namespace aeroqp::linalg {
 
 double column_norm(const double* x, Index m) {
-  return plain_norm_or(m, [x](Index i) { return x[i]; },
-                       [x, m] { return Eigen::Map<const Eigen::VectorXd>(x, m).blueNorm(); });
+  return norm_from_squares(short_dot(x, x, m), m, [x](Index i) { return x[i]; },
+                           [x, m] { return Eigen::Map<const Eigen::VectorXd>(x, m).blueNorm(); });
 }
 
 void ColumnPivoting::reserve(Index max_cols) {

@@ -66,7 +66,11 @@ struct ActiveSetWork {
   /// tasks: their product with Z is one row of Z), -1 for a row with several, -2 for a zero row.
   std::vector<Index> E_unit, C_unit;
   std::vector<std::uint64_t> unit_writes;  ///< per task: the Workspace::TaskRows::writes they were found at
-  std::vector<Index> basis_unit;  ///< per column of Z (or N) when a signed selection: the row of its nonzero
+  std::vector<Index> basis_unit;  ///< per column of N when a signed selection: its nonzero's row (scratch)
+  /// While Z is a signed selection of the variables (the levels above froze selection rows only): per column
+  /// of Z the row of its nonzero (z_unit), per variable the column whose nonzero it is or -1 (z_col).
+  std::vector<Index> z_unit, z_col;
+  std::vector<Index> frozen_cols;  ///< the columns of Z that a level of selection rows froze
   std::vector<std::int8_t> frozen_var;  ///< per variable: selected alone by a row the level freezes (scratch)
   WorkingSetQr qr_m, qr_f;      ///< pivoted QR of the reduced objective / of the rows a level freezes
   linalg::HouseholderQr qr_l;   ///< damped or rank-deficient least squares

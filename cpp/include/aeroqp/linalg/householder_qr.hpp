@@ -12,6 +12,15 @@ namespace aeroqp::linalg {
 
 using Eigen::Index;
 
+/// plain_norm_or's norm from ssq, the plain sum of squares of the m values value(i) however it was summed.
+template <typename Value, typename Scaled>
+double norm_from_squares(double ssq, Index m, const Value& value, const Scaled& scaled) {
+  if (ssq >= 1e-280 && ssq <= 1e280) return std::sqrt(ssq);
+  Index zeros = 0;
+  while (zeros < m && value(zeros) == 0.0) ++zeros;
+  return zeros == m ? 0.0 : scaled();
+}
+
 /// The norm of the m values value(i) (a callable) by their plain sum of squares where that is exact to
 /// rounding: below 1e280 no square overflowed, above 1e-280 the squares that underflowed (< 1e-307 each) are
 /// beneath the rounding of the sum. Otherwise 0 when every value is 0, else scaled(): a norm that is safe
@@ -23,13 +32,35 @@ double plain_norm_or(Index m, const Value& value, const Scaled& scaled) {
     const double v = value(i);
     ssq += v * v;
   }
-  if (ssq >= 1e-280 && ssq <= 1e280) return std::sqrt(ssq);
-  Index zeros = 0;
-  while (zeros < m && value(zeros) == 0.0) ++zeros;
-  return zeros == m ? 0.0 : scaled();
+  return norm_from_squares(ssq, m, value, scaled);
 }
 
-/// |x| of m contiguous entries: plain_norm_or with Eigen's scaled blueNorm (extreme scales, Inf, NaN).
+// Short contiguous vectors (1-8 entries: the active set's reflectors and column norms) two entries at a time
+// in Eigen's fixed-size 2-vectors (one SIMD register, unaligned): half the instructions of a scalar loop
+// (the kernel compiles without the auto-vectorizer) and none of the set-up of Eigen's dynamic-size
+// reductions, which dominates at these lengths.
+using PairMap = Eigen::Map<Eigen::Vector2d, Eigen::Unaligned>;
+using ConstPairMap = Eigen::Map<const Eigen::Vector2d, Eigen::Unaligned>;
+
+/// The dot product of m entries of a and b.
+inline double short_dot(const double* a, const double* b, Index m) {
+  Eigen::Vector2d acc = Eigen::Vector2d::Zero();
+  Index i = 0;
+  for (; i + 2 <= m; i += 2) acc += ConstPairMap(a + i).cwiseProduct(ConstPairMap(b + i));
+  double s = acc[0] + acc[1];
+  if (i < m) s += a[i] * b[i];
+  return s;
+}
+
+/// x <- x - s v on m entries.
+inline void short_axpy(double s, const double* v, double* x, Index m) {
+  Index i = 0;
+  for (; i + 2 <= m; i += 2) PairMap(x + i) -= s * ConstPairMap(v + i);
+  if (i < m) x[i] -= s * v[i];
+}
+
+/// |x| of m contiguous entries: plain_norm_or (summed by pairs) with Eigen's scaled blueNorm (extreme
+/// scales, Inf, NaN).
 double column_norm(const double* x, Index m);
 
 /// Column pivoting of a Householder QR (LAPACK xGEQP3), shared by HouseholderQr and hqp::WorkingSetQr: the
