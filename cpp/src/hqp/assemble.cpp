@@ -210,40 +210,31 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
       written.eq = eq;
       written.first = first;
       written.rows = m;
-      if (t.full_model) {
-        // Actuated columns in scaled variables; seed 000 eq 12: the non-actuated part J_u zeta_u_dot is a
-        // known drift moved to the right-hand side.
-        for (Index i = 0; i < m; ++i) {
-          auto row = rows.row(i);
-          for (Index j = 0; j < n; ++j) row[j] = t.matrix(i, act[static_cast<std::size_t>(j)]) * w.scale[j];
-          double drift = 0.0;
+      // Targets every cycle; seed 000 eq 12: for a full-model task the non-actuated part J_u zeta_u_dot is a
+      // known drift moved to the right-hand side.
+      for (Index i = 0; i < m; ++i) {
+        double drift = 0.0;
+        if (t.full_model) {
           for (std::size_t k = 0; k < unact.size(); ++k) drift += t.matrix(i, unact[k]) * zu[static_cast<Index>(k)];
-          if (eq) {
-            w.f[first + i] = (t.weight.size() ? std::sqrt(t.weight[i]) : 1.0) * (t.lower[i] - drift);
-          } else {
-            w.lo[first + i] = t.lower[i] - drift;
-            w.up[first + i] = t.upper[i] - drift;
-          }
         }
-      } else {
         if (eq) {
-          w.f.segment(first, m) = t.lower;
-          for (Index i = 0; i < t.weight.size(); ++i) w.f[first + i] *= std::sqrt(t.weight[i]);
+          w.f[first + i] = (t.weight.size() ? std::sqrt(t.weight[i]) : 1.0) * (t.lower[i] - drift);
         } else {
-          w.lo.segment(first, m) = t.lower;
-          w.up.segment(first, m) = t.upper;
+          w.lo[first + i] = t.lower[i] - drift;
+          w.up[first + i] = t.upper[i] - drift;
         }
-        // A task on the actuated columns: its rows are copied (column by column, in plain loops: the blocks
-        // are a few rows tall) only when the task or the scale changed since the last assembly.
-        if (same_scale && written.revision == t.revision) continue;
-        written.revision = t.revision;
-        Eigen::MatrixXd& dst = eq ? w.E : w.C;
-        for (Index j = 0; j < n; ++j) {
-          const double* from = t.matrix.col(j).data();
-          double* to = dst.col(j).data() + first;
-          const double sj = w.scale[j];
-          for (Index i = 0; i < m; ++i) to[i] = from[i] * sj;
-        }
+      }
+      // The rows (actuated columns, in scaled variables) are copied column by column, in plain loops (the
+      // blocks are a few rows tall), only when the task or the scale changed since the last assembly: a
+      // selection task's rows are written once.
+      if (same_scale && written.revision == t.revision) continue;
+      written.revision = t.revision;
+      Eigen::MatrixXd& dst = eq ? w.E : w.C;
+      for (Index j = 0; j < n; ++j) {
+        const double* from = t.matrix.col(t.full_model ? act[static_cast<std::size_t>(j)] : j).data();
+        double* to = dst.col(j).data() + first;
+        const double sj = w.scale[j];
+        for (Index i = 0; i < m; ++i) to[i] = from[i] * sj;
       }
       for (Index i = 0; i < t.weight.size(); ++i) {
         const double sw = std::sqrt(t.weight[i]);
