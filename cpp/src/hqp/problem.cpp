@@ -22,6 +22,23 @@ bool bounds_ok(const VectorIn& lower, const VectorIn& upper) {
   return true;
 }
 
+// dst (sized as src) <- src: one block copy when src is contiguous (the control step's task buffers), the
+// strided element-wise loop of the generic Ref otherwise.
+void copy_into(MatrixXd& dst, const MatrixIn& src) {
+  if (src.innerStride() == 1 && (src.cols() == 1 || src.outerStride() == src.rows())) {
+    std::copy_n(src.data(), src.size(), dst.data());
+  } else {
+    dst = src;
+  }
+}
+void copy_into(VectorXd& dst, const VectorIn& src) {
+  if (src.innerStride() == 1) {
+    std::copy_n(src.data(), src.size(), dst.data());
+  } else {
+    dst = src;
+  }
+}
+
 void require_bounds(const std::string& what, const VectorIn& lower,
                     const VectorIn& upper) {
   // NaN anywhere is reported before any ordering problem (a NaN row is not "lower > upper").
@@ -161,7 +178,7 @@ void Problem::assign_matrix(TaskId id, const MatrixIn& M, bool check_finite) {
                   t.matrix.cols());
   }
   if (check_finite && !all_finite(M)) throw_non_finite(std::string(what) + " (" + t.name + ")");
-  t.matrix = M;
+  copy_into(t.matrix, M);
   t.revision = next_revision();
 }
 
@@ -170,7 +187,7 @@ void Problem::assign_target(TaskId id, const VectorIn& b, bool check_finite) {
   if (t.kind != TaskKind::Equality) throw ShapeError("b (" + t.name + "): the task is an inequality");
   if (b.size() != t.rows()) require_shape(("b (" + t.name + ")").c_str(), b.size(), 1, t.rows(), 1);
   if (check_finite && !all_finite(b)) throw_non_finite("b (" + t.name + ")");
-  t.lower = b;
+  copy_into(t.lower, b);
 }
 
 void Problem::set_weight(TaskId id, const VectorIn& w) {
@@ -189,8 +206,8 @@ void Problem::set_bounds(TaskId id, const VectorIn& lower, const VectorIn& upper
   if (lower.size() != t.rows()) require_shape(("lower (" + t.name + ")").c_str(), lower.size(), 1, t.rows(), 1);
   if (upper.size() != t.rows()) require_shape(("upper (" + t.name + ")").c_str(), upper.size(), 1, t.rows(), 1);
   if (!bounds_ok(lower, upper)) require_bounds("bounds (" + t.name + ")", lower, upper);
-  t.lower = lower;
-  t.upper = upper;
+  copy_into(t.lower, lower);
+  copy_into(t.upper, upper);
 }
 
 void Problem::set_variable_bounds(const VectorIn& lower, const VectorIn& upper) {
@@ -198,8 +215,10 @@ void Problem::set_variable_bounds(const VectorIn& lower, const VectorIn& upper) 
   require_shape("upper (variable bounds)", upper.size(), 1, n_, 1);
   if (!bounds_ok(lower, upper)) require_bounds("variable bounds", lower, upper);
   if (!has_bounds_) ++version_;
-  lb_ = lower;
-  ub_ = upper;
+  lb_.resize(n_);  // no-op once sized
+  ub_.resize(n_);
+  copy_into(lb_, lower);
+  copy_into(ub_, upper);
   has_bounds_ = true;
 }
 
