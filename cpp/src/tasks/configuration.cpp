@@ -13,6 +13,7 @@ EndEffectorConfiguration::EndEffectorConfiguration(const Model& model, int frame
     : Task(model, "end_effector_configuration:" + model.frame_name(frame), 6, 7, TaskKind::Equality, gain),
       frame_(frame) {
   model.require_frame(frame, "frame");
+  finite_jacobian_ = true;
 }
 
 void EndEffectorConfiguration::set_target(const Eigen::Matrix4d& T_world_desired,
@@ -51,7 +52,7 @@ SelectionTask::SelectionTask(const Model& model, std::string name, std::vector<i
     }
     J_(static_cast<long>(r), k) = 1.0;
   }
-  constant_jacobian_ = true;
+  finite_jacobian_ = true;
 }
 
 void SelectionTask::set_reference(const Eigen::Ref<const Eigen::VectorXd>& reference) {

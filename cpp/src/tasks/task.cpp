@@ -90,7 +90,7 @@ void Task::require_finite_rows() const {
   // infinity (lower = +inf or upper = -inf leaves no feasible velocity).
   const char* bad = nullptr;
   if (!all_finite(value_)) bad = "value";
-  else if (!constant_jacobian_ && !all_finite(J_)) bad = "Jacobian";
+  else if (!finite_jacobian_ && !all_finite(J_)) bad = "Jacobian";
   else if (!all_finite(drift_)) bad = "drift";
   else if (!all_finite(error_) || (kind_ == TaskKind::Equality && !all_finite(target_velocity_))) bad = "error";
   else if (kind_ == TaskKind::Inequality) {

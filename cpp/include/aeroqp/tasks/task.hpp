@@ -74,9 +74,10 @@ class Task {
   Eigen::VectorXd value_;
   Eigen::MatrixXd J_;
   Eigen::VectorXd error_, lower_, upper_, drift_, feedforward_;
-  /// J_ is set once at construction (rows of the identity) and never written again: update() does not
-  /// re-check it for overflow.
-  bool constant_jacobian_ = false;
+  /// J_ is finite by construction, so update() does not re-check it for overflow: rows of the identity set
+  /// once at construction, or a frame Jacobian (kinematics::update bounds every position, so every entry of
+  /// kinematics::frame_jacobian is finite).
+  bool finite_jacobian_ = false;
 
  private:
   /// NonFiniteError naming `data` when an update overflowed (value, Jacobian, drift, error, velocity rows).
