@@ -54,9 +54,8 @@ void update(const Model& model, Data& data, const Eigen::Ref<const Eigen::Vector
   require_finite("zeta", zeta.data(), zeta.size());
   data.zeta = zeta;
   // seed 000 eq 1: vehicle pose from p_V and phi_V = (yaw, pitch, roll).
-  data.T_world_vehicle.R = rotation_zyx(zeta[3], zeta[4], zeta[5]);
+  vehicle_attitude(zeta[3], zeta[4], zeta[5], data.T_world_vehicle.R, data.T_euler);
   data.T_world_vehicle.p = zeta.head<3>();
-  data.T_euler = euler_rate_matrix(zeta[3], zeta[4]);
 
   const Transform* parent = &data.T_world_vehicle;
   for (int i = 0; i < model.n_joints(); ++i) {

@@ -22,11 +22,16 @@ Transform Transform::from_matrix(const Eigen::Matrix4d& T, const char* what) {
   return out;
 }
 
-Eigen::Matrix3d rotation_zyx(double yaw, double pitch, double roll) {
+namespace {
+/// cos and sin of an angle, each evaluated once.
+struct Angle {
+  explicit Angle(double a) : c(std::cos(a)), s(std::sin(a)) {}
+  double c, s;
+};
+
+Eigen::Matrix3d zyx(const Angle& yaw, const Angle& pitch, const Angle& roll) {
   // seed 000 eq 1: R_V from the ZYX yaw-pitch-roll angles, R_V = Rz(yaw) Ry(pitch) Rx(roll).
-  const double cy = std::cos(yaw), sy = std::sin(yaw);
-  const double cp = std::cos(pitch), sp = std::sin(pitch);
-  const double cr = std::cos(roll), sr = std::sin(roll);
+  const double cy = yaw.c, sy = yaw.s, cp = pitch.c, sp = pitch.s, cr = roll.c, sr = roll.s;
   Eigen::Matrix3d R;
   R << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
       sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //
@@ -34,15 +39,26 @@ Eigen::Matrix3d rotation_zyx(double yaw, double pitch, double roll) {
   return R;
 }
 
-Eigen::Matrix3d euler_rate_matrix(double yaw, double pitch) {
+Eigen::Matrix3d euler_rate(const Angle& yaw, const Angle& pitch) {
   // seed 000 eq 7: T(phi_V) with omega_V = T(phi_V) [yaw_dot, pitch_dot, roll_dot].
-  const double cy = std::cos(yaw), sy = std::sin(yaw);
-  const double cp = std::cos(pitch), sp = std::sin(pitch);
   Eigen::Matrix3d T;
-  T << 0.0, -sy, cy * cp,  //
-      0.0, cy, sy * cp,    //
-      1.0, 0.0, -sp;
+  T << 0.0, -yaw.s, yaw.c * pitch.c,  //
+      0.0, yaw.c, yaw.s * pitch.c,    //
+      1.0, 0.0, -pitch.s;
   return T;
+}
+}  // namespace
+
+Eigen::Matrix3d rotation_zyx(double yaw, double pitch, double roll) {
+  return zyx(Angle(yaw), Angle(pitch), Angle(roll));
+}
+
+Eigen::Matrix3d euler_rate_matrix(double yaw, double pitch) { return euler_rate(Angle(yaw), Angle(pitch)); }
+
+void vehicle_attitude(double yaw, double pitch, double roll, Eigen::Matrix3d& R, Eigen::Matrix3d& T) {
+  const Angle y(yaw), p(pitch);
+  R = zyx(y, p, Angle(roll));
+  T = euler_rate(y, p);
 }
 
 }  // namespace aeroqp::kinematics

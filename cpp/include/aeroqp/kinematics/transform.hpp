@@ -45,4 +45,8 @@ Eigen::Matrix3d rotation_zyx(double yaw, double pitch, double roll);
 /// Singular at pitch = +-pi/2 (the ZYX gimbal lock). Depends on yaw and pitch only.
 Eigen::Matrix3d euler_rate_matrix(double yaw, double pitch);
 
+/// R = rotation_zyx(yaw, pitch, roll) and T = euler_rate_matrix(yaw, pitch) with the sines and cosines of yaw
+/// and pitch evaluated once: the forward kinematics needs both at every update.
+void vehicle_attitude(double yaw, double pitch, double roll, Eigen::Matrix3d& R, Eigen::Matrix3d& T);
+
 }  // namespace aeroqp::kinematics
