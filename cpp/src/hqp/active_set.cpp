@@ -315,8 +315,9 @@ void ActiveSetLevels::rows_times(const Eigen::MatrixXd& M, const std::vector<Ind
   for (Index i = 0; i < rows; ++i) {
     const Index row = begin + i;
     const Index j = unit[static_cast<std::size_t>(row)];
-    if (j >= 0) {
-      out.row(i).head(r) = M(row, j) * Z.row(j);
+    if (j >= 0) {  // coefficient loop: a row expression costs more in set-up than a few strided entries
+      const double m = M(row, j);
+      for (Index c = 0; c < r; ++c) out(i, c) = m * Z(j, c);
     } else if (j == -2) {
       out.row(i).head(r).setZero();
     } else {
@@ -368,10 +369,13 @@ void ActiveSetLevels::z_times(Dst&& dst, const Rhs& B) const {
     times(dst, a_.Z.leftCols(r), B);
     return;
   }
+  // Coefficient loops: a row expression per column of Z costs more in set-up than its one or few entries.
   dst.setZero();
-  for (Index c = 0; c < r; ++c) {
-    const Index j = a_.z_unit[at(c)];
-    dst.row(j) = a_.Z(j, c) * B.row(c);
+  for (Index col = 0; col < B.cols(); ++col) {
+    for (Index c = 0; c < r; ++c) {
+      const Index j = a_.z_unit[at(c)];
+      dst(j, col) = a_.Z(j, c) * B(c, col);
+    }
   }
 }
 
