@@ -22,6 +22,14 @@ the time of a fixed-cost reference call made right after it: a second, identical
 same configuration every cycle (same code, same size, same iterations each time), so the spread of its
 time is the machine's, not the solver's.
 
+The solver's own spread is measured in lockstep: REPLICAS more, identical ControlSteps get the controller's
+inputs every cycle and solve the very same problem from the very same warm start right after it (their
+commands must equal the controller's bit for bit: a determinism check). Per step, the shortest of the
+1 + REPLICAS C++ solve times is that problem's solve time with the machine's interruptions filtered out
+(a stop of the VM or the OS hits one call in ~50 here, all three in ~1e5), and its distribution over the
+run is the solver's timing distribution: iterations, active-set changes and cache state, not the host. Both
+that and the unfiltered distributions are reported against the 3 x median target.
+
     python bench/soak.py --steps 1000000 --json out/soak.json
 """
 
@@ -50,6 +58,7 @@ SEA_STATE = (0.04, 0.03, 0.8, 0.5)  # roll / pitch amplitude (rad) and angular f
 TARGET_RADIUS, TARGET_PERIOD, TARGET_HEAVE = 0.6, 6.0, 0.35  # m, s, m: a tilted circle, faster than the
 # velocity bounds allow in part of it (0.63 m/s horizontally + heave), chosen
 WINDOW = 10_000  # steps per statistics window
+REPLICAS = 2  # lockstep copies of the controller (see the module docstring)
 
 
 class Controller:
@@ -99,18 +108,44 @@ class Controller:
         rates = np.array([a_p * w_p * math.cos(w_p * t), a_r * w_r * math.cos(w_r * t)])
         return angles, rates
 
-    def step(self) -> tuple[np.ndarray, int, int]:
+    def step(self, replicas: tuple[Replica, ...] = ()) -> tuple[np.ndarray, int, int]:
         """One cycle; returns (x, control-step wall time in ns, its thread CPU time in ns), both timed from
-        Python around the one ControlStep call."""
-        self.control.set_pose_target(self.ee, *self.target(self.t))
+        Python around the one ControlStep call. Each of ``replicas`` then solves the same cycle."""
+        T_world_desired, twist = self.target(self.t)
+        self.control.set_pose_target(self.ee, T_world_desired, twist)
         rates = self.passive_motion(self.t)[1]
         start, cpu = time.perf_counter_ns(), time.thread_time_ns()
         x = self.control.step(self.zeta, rates)
         step_ns, step_cpu_ns = time.perf_counter_ns() - start, time.thread_time_ns() - cpu
+        for replica in replicas:
+            replica.step(T_world_desired, twist, self.zeta, rates, x)
         self.zeta[self.actuated] += DT * x
         self.zeta[self.passive] = self.passive_motion(self.t + DT)[0]
         self.t += DT
         return x, step_ns, step_cpu_ns
+
+
+class Replica:
+    """An identical ControlStep given the controller's inputs every cycle (set up with it, before any step):
+    it holds the same state and solves the same problem from the same warm start."""
+
+    def __init__(self, controller: Controller) -> None:
+        _, self.ee, self.control = controller._control_step()
+        self.solve_ns = 0.0
+        self.wall_ns = 0
+        self.mismatch = False
+
+    def step(
+        self, T_world_desired: np.ndarray, twist: np.ndarray, zeta: np.ndarray, rates: np.ndarray, x: np.ndarray
+    ) -> None:
+        """The controller's cycle again: its C++ solve time (ns), the wall time of the call and whether its
+        command differs from the controller's x in any bit."""
+        self.control.set_pose_target(self.ee, T_world_desired, twist)
+        start = time.perf_counter_ns()
+        x_replica = self.control.step(zeta, rates)
+        self.wall_ns = time.perf_counter_ns() - start
+        self.solve_ns = 1e3 * self.control.results.solve_time_us
+        self.mismatch = not np.array_equal(x_replica, x)
 
 
 class Reference:
@@ -157,8 +192,9 @@ def _tail(ns: np.ndarray, median: float) -> np.ndarray:
 def run(steps: int, warmup: int = 2000) -> dict:
     """Runs the soak; returns the report (see the module docstring)."""
     c = Controller()
+    replicas = tuple(Replica(c) for _ in range(REPLICAS))
     for _ in range(warmup):
-        c.step()
+        c.step(replicas)
     ref = Reference(c)
     gc.collect()
     collections = [0]
@@ -167,6 +203,9 @@ def run(steps: int, warmup: int = 2000) -> dict:
     # RSS growth of the controller over the run).
     step_ns, step_cpu_ns, ref_ns, ref_cpu_ns = (np.full(steps, -1, dtype=np.int64) for _ in range(4))
     solver_ns, ref_solver_ns = (np.full(steps, -1.0) for _ in range(2))  # C++ solve_time_us x 1e3
+    lockstep_solver_ns = np.full(steps, -1.0)  # the shortest C++ solve of the controller and its replicas
+    lockstep_ns = np.full(steps, -1, dtype=np.int64)  # the same for the wall time of the call from Python
+    mismatch_steps = 0
     iterations, preempted, ref_preempted, gc_steps = (np.full(steps, -1, dtype=np.int32) for _ in range(4))
     windows = []
     window = {"limit_violation": 0.0, "bound_violation": 0.0, "ee_error": 0.0, "best_effort": 0, "active": 0}
@@ -177,10 +216,13 @@ def run(steps: int, warmup: int = 2000) -> dict:
     start_all = time.perf_counter()
     for k in range(steps):
         gc_before, switches = collections[0], resource.getrusage(thread).ru_nivcsw
-        x, step_ns[k], step_cpu_ns[k] = c.step()
+        x, step_ns[k], step_cpu_ns[k] = c.step(replicas)
         switches_mid = resource.getrusage(thread).ru_nivcsw
         results = c.control.results
         solver_ns[k] = 1e3 * results.solve_time_us
+        lockstep_solver_ns[k] = min(solver_ns[k], *(r.solve_ns for r in replicas))
+        lockstep_ns[k] = min(step_ns[k], *(r.wall_ns for r in replicas))
+        mismatch_steps += any(r.mismatch for r in replicas)
         iterations[k] = results.iterations
         ref_ns[k], ref_cpu_ns[k], ref_solver_us = ref.call()
         ref_solver_ns[k] = 1e3 * ref_solver_us
@@ -202,14 +244,18 @@ def run(steps: int, warmup: int = 2000) -> dict:
             rss.append(rss_mb())
     wall = time.perf_counter() - start_all
     done = len(windows) * WINDOW if nan_steps == 0 else k
-    timed = (step_ns, step_cpu_ns, ref_ns, ref_cpu_ns, solver_ns, ref_solver_ns)
-    step_ns, step_cpu_ns, ref_ns, ref_cpu_ns, solver_ns, ref_solver_ns = (a[:done] for a in timed)
+    timed = (step_ns, step_cpu_ns, ref_ns, ref_cpu_ns, solver_ns, ref_solver_ns, lockstep_solver_ns, lockstep_ns)
+    step_ns, step_cpu_ns, ref_ns, ref_cpu_ns, solver_ns, ref_solver_ns, lockstep_solver_ns, lockstep_ns = (
+        a[:done] for a in timed
+    )
     counts = (iterations, preempted, ref_preempted, gc_steps)
     iterations, preempted, ref_preempted, gc_steps = (a[:done] for a in counts)
     solve = percentiles(step_ns)
     reference = percentiles(ref_ns)
     solver = percentiles(solver_ns)
     ref_solver = percentiles(ref_solver_ns)
+    lockstep_solver = percentiles(lockstep_solver_ns)
+    lockstep = percentiles(lockstep_ns)
     quiet = preempted == 0
     tail = _tail(step_ns, solve["median_us"] * 1e3)
     ref_tail = _tail(ref_ns, reference["median_us"] * 1e3)
@@ -227,6 +273,14 @@ def run(steps: int, warmup: int = 2000) -> dict:
         "solve": solve,
         "solve_thread_cpu": percentiles(step_cpu_ns),
         "solve_not_preempted": percentiles(step_ns[quiet]) if quiet.any() else {},
+        "solver_cpp_lockstep_min": lockstep_solver,
+        "solve_lockstep_min": lockstep,
+        "lockstep": {
+            "replicas": REPLICAS,
+            "definition": "per step, the shortest of the controller's and its identical replicas' times on "
+            "the same problem from the same warm start (machine interruptions filtered out)",
+            "mismatch_steps": mismatch_steps,
+        },
         "reference_fixed_cost": reference,
         "reference_fixed_cost_solver_cpp": ref_solver,
         "reference_fixed_cost_thread_cpu": percentiles(ref_cpu_ns),
@@ -235,6 +289,8 @@ def run(steps: int, warmup: int = 2000) -> dict:
             "solver_cpp_p99_9_over_median": solver["p99_9_us"] / solver["median_us"],
             "p99_9_over_median": solve["p99_9_us"] / solve["median_us"],
             "reference_solver_cpp_p99_9_over_median": ref_solver["p99_9_us"] / ref_solver["median_us"],
+            "solver_cpp_lockstep_min_p99_9_over_median": lockstep_solver["p99_9_us"] / lockstep_solver["median_us"],
+            "lockstep_min_p99_9_over_median": lockstep["p99_9_us"] / lockstep["median_us"],
         },
         "tail": {
             "definition": "steps slower than 3 x the median step time",
@@ -267,6 +323,9 @@ def run(steps: int, warmup: int = 2000) -> dict:
             "solver_cpp_median_us_by_iterations": {
                 int(i): float(np.median(solver_ns[iterations == i]) / 1e3) for i in np.unique(iterations)
             },
+            "solver_cpp_lockstep_min_median_us_by_iterations": {
+                int(i): float(np.median(lockstep_solver_ns[iterations == i]) / 1e3) for i in np.unique(iterations)
+            },
         },
         "gc_collections": int(gc_steps.sum()),
         "rss_mb": {
@@ -298,8 +357,10 @@ def run(steps: int, warmup: int = 2000) -> dict:
     target = report["timing_target"]
     target["solver_cpp_met"] = target["solver_cpp_p99_9_over_median"] <= 3.0
     target["met"] = target["p99_9_over_median"] <= 3.0
+    target["solver_cpp_lockstep_min_met"] = target["solver_cpp_lockstep_min_p99_9_over_median"] <= 3.0
     report["passed"] = bool(
         nan_steps == 0
+        and mismatch_steps == 0
         and report["constraints"]["joint_limit_violation_max"] <= 1e-3
         and report["constraints"]["velocity_bound_violation_max"] <= 1e-9
         and report["constraints"]["joint_limit_violation_last_window"]

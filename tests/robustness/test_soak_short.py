@@ -1,6 +1,6 @@
 """Short soak of the GIRONA500 controller (bench/soak.py, `make soak` runs 1e6 steps): 2e4 closed-loop
-steps with no NaN, joint limits and velocity bounds held without drift, no memory growth. No timing
-assertion (timing is reported by `make soak`)."""
+steps with no NaN, joint limits and velocity bounds held without drift, no memory growth, and identical
+commands from the lockstep replicas. No timing assertion (timing is reported by `make soak`)."""
 
 from __future__ import annotations
 
@@ -25,4 +25,9 @@ def test_short_soak():
     # the solve timed inside C++ is part of the Python-timed call, so it is shorter at every percentile
     solver, step = report["solver_cpp"], report["solve"]
     assert 0.0 < solver["median_us"] < step["median_us"] and solver["p99_us"] <= step["p99_us"]
+    # the replicas solved every cycle bit for bit as the controller did, and the shortest of the three solves
+    # of a cycle is never longer than the controller's
+    assert report["lockstep"]["mismatch_steps"] == 0
+    lockstep = report["solver_cpp_lockstep_min"]
+    assert 0.0 < lockstep["median_us"] <= solver["median_us"] and lockstep["max_us"] <= solver["max_us"]
     assert report["passed"]

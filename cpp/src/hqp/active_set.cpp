@@ -14,7 +14,8 @@
 // lexls: its members fix their variables, and the EQP runs over the free directions of Z that keep them,
 // found from Y (the orthonormal complement of Z) restricted to the free variables. Warm
 // start: the working set and soft states of each level at the previous control cycle are tried first
-// (one equality-constrained solve plus a KKT check); the cold path only runs when the active set changed.
+// (one equality-constrained solve plus a KKT check); the primal iterations only run when the active set
+// changed, and then start from the trial's step.
 #include <algorithm>
 #include <cmath>
 
@@ -105,9 +106,9 @@ class ActiveSetLevels {
   void remove_ws(Index pos);
   void truncate_qr(Index pos);
   void clear_ws();
-  void soft_from_values();
+  bool soft_from_values();
   bool soft_consistent() const;
-  void set_soft(Index row, std::int8_t state);
+  bool set_soft(Index row, std::int8_t state);
 
   const Settings& s_;
   Workspace& w_;
@@ -204,11 +205,13 @@ bool ActiveSetLevels::soft_consistent() const {
   return true;
 }
 
-void ActiveSetLevels::set_soft(Index row, std::int8_t state) {
+bool ActiveSetLevels::set_soft(Index row, std::int8_t state) {
+  // True when the state changed.
   std::int8_t& st = a_.soft[static_cast<std::size_t>(row)];
-  if (st == state) return;
+  if (st == state) return false;
   st = state;
   obj_dirty_ = mt_dirty_ = true;
+  return true;
 }
 
 bool ActiveSetLevels::tight(Index pos) const {
@@ -266,7 +269,9 @@ void ActiveSetLevels::sync_ws() {
   }
 }
 
-void ActiveSetLevels::soft_from_values() {
+bool ActiveSetLevels::soft_from_values() {
+  // True when a state changed.
+  bool changed = false;
   for (Index i = ib_; i < ib_ + mi_; ++i) {
     const double v = a_.Cy[i];
     const std::int8_t guess = a_.soft_guess[static_cast<std::size_t>(i)];
@@ -280,8 +285,9 @@ void ActiveSetLevels::soft_from_values() {
     } else if (guess < 0 && v <= w_.lo[i] + feas_tol(w_.lo[i])) {
       st = -1;
     }
-    set_soft(i, st);
+    changed = set_soft(i, st) || changed;
   }
+  return changed;
 }
 
 void ActiveSetLevels::apply_step(double t) {
@@ -1008,24 +1014,11 @@ bool ActiveSetLevels::hard_feasible() const {
 }
 
 bool ActiveSetLevels::kkt_at_trial() {
+  // The trial point y + d is the level's optimum when it keeps the hard constraints, the soft states are
+  // consistent with its values and the multipliers have their signs; otherwise y is put back (d is kept).
   apply_step(1.0);
-  bool ok = hard_feasible();
-  for (Index row = ib_; row < ib_ + mi_ && ok; ++row) {
-    const double v = a_.Cy[row];
-    switch (a_.soft[static_cast<std::size_t>(row)]) {
-      case 0:
-        ok = v <= w_.up[row] + feas_tol(w_.up[row]) && v >= w_.lo[row] - feas_tol(w_.lo[row]);
-        break;
-      case 1:
-        ok = v >= w_.up[row] - feas_tol(w_.up[row]);
-        break;
-      default:
-        ok = v <= w_.lo[row] + feas_tol(w_.lo[row]);
-        break;
-    }
-  }
   Index worst = -1;
-  if (ok) ok = multipliers_ok(worst);
+  const bool ok = hard_feasible() && soft_consistent() && multipliers_ok(worst);
   if (!ok) {
     w_.y = a_.y0;
     const Index rows = ib_ + mi_;
@@ -1058,6 +1051,9 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
   a_.ws_init.assign(a_.ws.begin(), a_.ws.end());
   a_.ws_init_side.assign(a_.ws_side.begin(), a_.ws_side.end());
   bool done = false;
+  // After a failed warm trial y is back at its start with the trial's working set: the trial's d is the
+  // first step of the primal iterations (the same EQP), unless the soft states change before them.
+  bool trial_step = false;
   if (warm && !lean) {
     clear_ws();
     const std::size_t base = static_cast<std::size_t>(k) * static_cast<std::size_t>(n_);
@@ -1069,7 +1065,8 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
     for (Index row = ib_; row < ib_ + mi_; ++row) set_soft(row, a_.soft_guess[static_cast<std::size_t>(row)]);
     ++it;
     eqp();
-    done = a_.d.allFinite() && kkt_at_trial();
+    trial_step = a_.d.allFinite();
+    done = trial_step && kkt_at_trial();
   }
   if (!done) {
     // Primal active set from y_start. After a failed warm trial the guessed working set is kept: its
@@ -1080,19 +1077,23 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
       clear_ws();
       for (std::size_t i = 0; i < a_.ws_init.size(); ++i) add_ws(a_.ws_init[i], a_.ws_init_side[i]);
     }
-    soft_from_values();
+    if (soft_from_values()) trial_step = false;
     Index last_flip = -1;
     while (true) {
-      if (++it > cap) {
-        status = SolveStatus::MaxIterations;
-        objective_qr_reusable_ = false;
-        break;
-      }
-      eqp();
-      if (!a_.d.allFinite()) {  // overflow on extreme inputs: keep the last feasible iterate
-        status = SolveStatus::NumericalFailure;
-        objective_qr_reusable_ = false;
-        break;
+      if (trial_step) {
+        trial_step = false;
+      } else {
+        if (++it > cap) {
+          status = SolveStatus::MaxIterations;
+          objective_qr_reusable_ = false;
+          break;
+        }
+        eqp();
+        if (!a_.d.allFinite()) {  // overflow on extreme inputs: keep the last feasible iterate
+          status = SolveStatus::NumericalFailure;
+          objective_qr_reusable_ = false;
+          break;
+        }
       }
       int kind = 0;
       Index which = -1;
