@@ -2,6 +2,7 @@
 // parametrisations, DH and joint-spec models with revolute, prismatic and fixed joints), the J_c / J_u split,
 // typed errors, and zero heap allocations across many updates (operator new and malloc counted).
 #include <random>
+#include <string>
 
 #include "aeroqp/errors.hpp"
 #include "aeroqp/kinematics/kinematics.hpp"
@@ -110,6 +111,18 @@ bool throws(F&& f) {
   return false;
 }
 
+/// The message of the E that f throws ("" when it throws nothing or something else).
+template <class E, class F>
+std::string message_of(F&& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  } catch (...) {
+  }
+  return "";
+}
+
 }  // namespace
 
 int main() {
@@ -149,6 +162,26 @@ int main() {
   CHECK(throws<aeroqp::ModelError>([&] { Model({}, {{"f", 3, Matrix4d::Identity()}}); }));
   CHECK(throws<aeroqp::ModelError>([&] { Model({}, {{"vehicle", -1, Matrix4d::Identity()}}); }));
   CHECK(throws<aeroqp::ModelError>([&] { Model({}, {{"f", -1, 2.0 * Matrix4d::Identity()}}); }));
+
+  // Positions beyond 1e300 m: a joint or a frame placed that far, or the vehicle body itself (a model without
+  // joints, where no joint position is out of range first). NonFiniteError naming which position.
+  {
+    const auto out_of_range = [](const Model& model, double x) {
+      Data d(model);
+      VectorXd zeta = VectorXd::Zero(model.n_dof());
+      zeta[0] = x;
+      return message_of<aeroqp::NonFiniteError>([&] { update(model, d, zeta); });
+    };
+    const Matrix4d far = pose(0.0, 0.0, 0.0, 1.5e300, 0.0, 0.0);
+    const Model far_joint({{"j", JointType::Revolute, far, Vector3d::UnitZ()}}, {});
+    const Model far_frame({{"j", JointType::Revolute, Matrix4d::Identity(), Vector3d::UnitZ()}},
+                          {{"far", 0, far}});
+    const Model bare({}, {});
+    CHECK(out_of_range(far_joint, 0.0).find("(a joint position beyond 1e300 m") != std::string::npos);
+    CHECK(out_of_range(far_frame, 0.0).find("(a frame position beyond 1e300 m") != std::string::npos);
+    CHECK(out_of_range(bare, 1.5e300).find("(a frame position beyond 1e300 m") != std::string::npos);
+    CHECK(out_of_range(bare, 1e300).empty() && out_of_range(far_frame, -1e300).empty());
+  }
 
   // Zero heap allocations on the hot path once sized.
   const Model m = dh_model(DHConvention::Standard);

@@ -208,3 +208,24 @@ def test_stubs_declare_the_hqp_and_linalg_bindings() -> None:
     }  # fmt: skip
     assert names <= declared
     assert all(hasattr(_core, name) for name in names)
+
+
+def test_level_residuals_and_scales_follow_their_definition() -> None:
+    """Per level, the residual is |(E x - f, violation of the inequality rows)| and the scale is
+    |A|_F |x| + |b| with b the equality targets and the violated bounds (unit metric, no weights): level 1's
+    bound x0 <= 0.5 is violated by 0.5 since level 0 holds x0 >= 1."""
+    h = aq.HQP(3)
+    h.add_level([aq.Inequality(np.array([[1.0, 0.0, 0.0]]), [1.0], [np.inf])])
+    h.add_level(
+        [
+            aq.Equality(np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]), [2.0, 3.0]),
+            aq.Inequality(np.array([[1.0, 0.0, 0.0]]), [-np.inf], [0.5]),
+        ]
+    )
+    x = h.solve()
+    np.testing.assert_allclose(x, [1.0, 2.0, 3.0], atol=1e-12)
+    norm_x = np.linalg.norm(x)
+    np.testing.assert_allclose(h.results.level_residuals, [0.0, 0.5], atol=1e-12)
+    np.testing.assert_allclose(
+        h.results.level_scales, [norm_x, np.sqrt(3.0) * norm_x + np.linalg.norm([2.0, 3.0, 0.5])], rtol=1e-12
+    )

@@ -150,7 +150,10 @@ void ControlStep::update(const Eigen::Ref<const Eigen::VectorXd>& zeta) {
       problem_.set_target(e.id, t.target_velocity(), checked);
     } else {
       // feedforward + scale * gain * error - drift = target_velocity + (scale - 1) * gain * error
-      e.b = t.target_velocity() + t.gain() * (e.gain_scale.array() - 1.0).matrix().cwiseProduct(t.error());
+      const Eigen::VectorXd &b = t.target_velocity(), &error = t.error();
+      for (Eigen::Index i = 0; i < b.size(); ++i) {
+        e.b[i] = b[i] + t.gain() * ((e.gain_scale[i] - 1.0) * error[i]);
+      }
       problem_.set_target(e.id, e.b);
     }
   }

@@ -64,6 +64,17 @@ double safe_dot(const Row& a, const VectorXd& y) {
   for (Index j = 0; j < y.size(); ++j) scaled += (a[j] / sa) * (y[j] / sy);
   return scaled * sa * sy;
 }
+/// out (rows entries) <- the first `rows` rows of A times y, one column at a time in a plain loop: E and C
+/// are a few rows tall, where Eigen's general matrix-vector kernel adds its code (fetched every cycle) to
+/// the step.
+void top_rows_times(const Eigen::MatrixXd& A, Index rows, const VectorXd& y, double* out) {
+  std::fill_n(out, rows, 0.0);
+  for (Index j = 0; j < A.cols(); ++j) {
+    const double* a = A.col(j).data();
+    const double yj = y[j];
+    for (Index i = 0; i < rows; ++i) out[i] += a[i] * yj;
+  }
+}
 /// |a| of an assembled row: the norm cached at assembly, or, when that overflowed (finite entries near
 /// DBL_MAX: their squares overflow), the norm accumulated without overflow (+inf only when it is > DBL_MAX).
 template <typename Row>
@@ -259,8 +270,8 @@ void fill_results(const Problem& p, const Settings& s, Workspace& w, Results& re
   // overflowed is recomputed without overflow.
   const Index eq_end = w.levels.back().source == kNormLevel ? w.levels.back().eq_begin : w.E.rows();
   auto ey = w.Ey.head(eq_end);
-  ey.noalias() = w.E.topRows(eq_end) * w.y;
-  w.Cy.noalias() = w.C * w.y;
+  top_rows_times(w.E, eq_end, w.y, ey.data());
+  top_rows_times(w.C, w.C.rows(), w.y, w.Cy.data());
   for (Index i = 0; i < eq_end; ++i) {
     if (!std::isfinite(ey[i])) ey[i] = safe_dot(w.E.row(i), w.y);
   }

@@ -26,11 +26,15 @@ void require_sized(const Model& model, const Data& data) {
 /// |position| bound (m): differences and unit-axis cross products of such positions stay far from DBL_MAX.
 constexpr double kMaxPosition = 1e300;
 
-void require_position(const Eigen::Vector3d& p, const char* what) {
-  if (!(p.cwiseAbs().maxCoeff() <= kMaxPosition)) {  // also false for NaN
-    throw NonFiniteError(std::string("zeta: forward kinematics out of range (a ") + what +
-                         " position beyond 1e300 m: zeta or the model's placements are too large)");
-  }
+/// |p_i| <= kMaxPosition for every coordinate (false for NaN).
+bool bounded(const Eigen::Vector3d& p) {
+  return (std::abs(p.x()) <= kMaxPosition) & (std::abs(p.y()) <= kMaxPosition) &
+         (std::abs(p.z()) <= kMaxPosition);
+}
+
+[[noreturn]] void throw_out_of_range(const char* what) {
+  throw NonFiniteError(std::string("zeta: forward kinematics out of range (a ") + what +
+                       " position beyond 1e300 m: zeta or the model's placements are too large)");
 }
 
 // R := R * Rot(axis, q); for a coordinate axis only the two other columns mix.
@@ -57,6 +61,11 @@ void update(const Model& model, Data& data, const Eigen::Ref<const Eigen::Vector
   vehicle_attitude(zeta[3], zeta[4], zeta[5], data.T_world_vehicle.R, data.T_euler);
   data.T_world_vehicle.p = zeta.head<3>();
 
+  // A finite but huge zeta or model placement (e.g. prismatic travel near DBL_MAX) can overflow a position
+  // to Inf, or a Jacobian column (cross products of position differences) even when positions stay finite:
+  // positions are bounded by kMaxPosition so that every Jacobian entry is finite. The first position out of
+  // range is an overflow of bounded values (never NaN), so checking each one once suffices.
+  bool joints_bounded = true, frames_bounded = bounded(data.T_world_vehicle.p);
   const Transform* parent = &data.T_world_vehicle;
   for (int i = 0; i < model.n_joints(); ++i) {
     Transform& T = data.T_world_joint[i];
@@ -69,19 +78,23 @@ void update(const Model& model, Data& data, const Eigen::Ref<const Eigen::Vector
     } else if (model.joint_type(i) == JointType::Prismatic) {
       T.p += zeta[k] * data.axis_world_joint[i];
     }
+    joints_bounded &= bounded(T.p);
     parent = &T;
   }
   for (int f = 0; f < model.n_frames(); ++f) {
     const int j = model.frame_joint(f);
     const Transform& T_world_parent = j < 0 ? data.T_world_vehicle : data.T_world_joint[j];
-    // A frame at its parent (link frames, the vehicle body) is a copy: no product by the identity.
-    data.T_world_frame[f] = model.frame_at_parent(f) ? T_world_parent : T_world_parent * model.frame_placement(f);
+    // A frame at its parent (link frames, the vehicle body) is a copy, of a position checked already: no
+    // product by the identity.
+    if (model.frame_at_parent(f)) {
+      data.T_world_frame[f] = T_world_parent;
+    } else {
+      data.T_world_frame[f] = T_world_parent * model.frame_placement(f);
+      frames_bounded &= bounded(data.T_world_frame[f].p);
+    }
   }
-  // A finite but huge zeta or model placement (e.g. prismatic travel near DBL_MAX) can overflow a position
-  // to Inf, or a Jacobian column (cross products of position differences) even when positions stay finite:
-  // positions are bounded by kMaxPosition so that every Jacobian entry is finite.
-  for (const Transform& T : data.T_world_joint) require_position(T.p, "joint");
-  for (const Transform& T : data.T_world_frame) require_position(T.p, "frame");
+  if (!joints_bounded) throw_out_of_range("joint");
+  if (!frames_bounded) throw_out_of_range("frame");
 }
 
 namespace {

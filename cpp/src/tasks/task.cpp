@@ -66,14 +66,26 @@ void Task::update(const Data& data) {
   if (data.zeta.size() != model_.n_dof()) throw ShapeError("data: sized for another model");
   compute(data);
   if (kind_ == TaskKind::Equality) {
-    // seed 002 eq 16: task velocity = feed-forward + gain * error (minus the motion already given by drift).
-    target_velocity_ = feedforward_ + gain_ * error_ - drift_;
-  } else {
+    // x - x is 0 for a finite x, NaN for +-inf or NaN: `residue` stays 0 exactly while every target row is
+    // finite, which (gain * inf is inf or NaN, also for a zero gain) also vouches for the error and the
+    // drift.
+    double residue = 0.0;
     for (int i = 0; i < rows_; ++i) {
-      // A bound at infinity stays there (gain * inf), also for a zero gain.
-      velocity_lower_[i] = std::isinf(lower_[i]) ? lower_[i] : gain_ * (lower_[i] - value_[i]) - drift_[i];
-      velocity_upper_[i] = std::isinf(upper_[i]) ? upper_[i] : gain_ * (upper_[i] - value_[i]) - drift_[i];
+      // seed 002 eq 16: task velocity = feed-forward + gain * error (minus the motion already given by
+      // drift).
+      const double v = feedforward_[i] + gain_ * error_[i] - drift_[i];
+      target_velocity_[i] = v;
+      residue += v - v;
     }
+    for (Eigen::Index i = 0; i < value_.size(); ++i) residue += value_[i] - value_[i];
+    // The messages (which buffer overflowed) are built on the rare failure only.
+    if (residue != 0.0 || (!finite_jacobian_ && !all_finite(J_))) require_finite_rows();
+    return;
+  }
+  for (int i = 0; i < rows_; ++i) {
+    // A bound at infinity stays there (gain * inf), also for a zero gain.
+    velocity_lower_[i] = std::isinf(lower_[i]) ? lower_[i] : gain_ * (lower_[i] - value_[i]) - drift_[i];
+    velocity_upper_[i] = std::isinf(upper_[i]) ? upper_[i] : gain_ * (upper_[i] - value_[i]) - drift_[i];
   }
   require_finite_rows();
 }
