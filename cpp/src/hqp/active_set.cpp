@@ -802,8 +802,14 @@ bool ActiveSetLevels::eqp_eliminated() {
   // Objective rows in N coordinates (equalities, then soft-active inequalities); g = their residuals after
   // dp. The level's rows times N as blocks (the soft rows picked from all of C's).
   // N a signed selection pays (a column copy per column) on 3 or more dense rows, as rows_times takes it.
+  // Without frozen rows (ny = 0) N is the selection of the free variables, column i on free_var[i].
   const bool blocks = me_ >= 3 || (any_soft && mi_ >= 3);
-  const bool n_selection = p > 0 && blocks && selection_basis(a_.N, p, a_.basis_unit);
+  bool n_selection = p > 0 && blocks;
+  if (n_selection && ny == 0) {
+    std::copy(a_.free_var.begin(), a_.free_var.begin() + p, a_.basis_unit.begin());
+  } else if (n_selection) {
+    n_selection = selection_basis(a_.N, p, a_.basis_unit);
+  }
   const Index* selection = n_selection ? a_.basis_unit.data() : nullptr;
   if (p > 0 && me_ > 0) rows_times(w_.E, a_.E_unit, eb_, me_, a_.N, p, selection, a_.OZ);
   if (p > 0 && any_soft) rows_times(w_.C, a_.C_unit, ib_, mi_, a_.N, p, selection, a_.CN);
@@ -840,7 +846,11 @@ bool ActiveSetLevels::eqp_eliminated() {
     objective_qr_reusable_ = p == 0 && mo_ > 0;
   }
   a_.d = a_.dp;
-  if (p > 0) times(a_.d, N, u, true);
+  if (ny == 0) {
+    for (Index i = 0; i < p; ++i) a_.d[a_.free_var[at(i)]] += u[i];
+  } else if (p > 0) {
+    times(a_.d, N, u, true);
+  }
   const Index rows = ib_ + mi_;
   if (rows > 0) c_times(0, rows, a_.d, a_.Cd);
   eliminated_ = eliminated_in_level_ = true;
