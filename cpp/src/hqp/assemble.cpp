@@ -192,6 +192,7 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
   const auto& act = p.actuated();
   const auto& unact = p.unactuated();
   const VectorXd& zu = p.unactuated_velocity();
+  const bool drift_free = p.unactuated_at_rest();
   bool same_scale = true;
   for (Index j = 0; j < n; ++j) {
     const double sj = s.metric.size() == n ? 1.0 / std::sqrt(s.metric[j]) : 1.0;
@@ -222,10 +223,10 @@ void assemble(const Problem& p, const Settings& s, Workspace& w) {
       written.first = first;
       written.rows = m;
       // Targets every cycle; seed 000 eq 12: for a full-model task the non-actuated part J_u zeta_u_dot is a
-      // known drift moved to the right-hand side.
+      // known drift moved to the right-hand side (0 while zeta_u_dot is: the rows are finite).
       for (Index i = 0; i < m; ++i) {
         double drift = 0.0;
-        if (t.full_model) {
+        if (t.full_model && !drift_free) {
           for (std::size_t k = 0; k < unact.size(); ++k) drift += t.matrix(i, unact[k]) * zu[static_cast<Index>(k)];
         }
         if (eq) {

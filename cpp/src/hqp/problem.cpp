@@ -257,6 +257,7 @@ void Problem::set_actuation(Index n_full, const std::vector<Index>& actuated) {
     if (!seen[static_cast<std::size_t>(i)]) unactuated_.push_back(i);
   }
   zeta_u_dot_ = VectorXd::Zero(n_full - n_);
+  unactuated_at_rest_ = true;
   ++version_;
 }
 
@@ -264,6 +265,7 @@ void Problem::set_unactuated_velocity(const VectorIn& zeta_u_dot) {
   require_shape("zeta_u_dot", zeta_u_dot.size(), 1, n_full_ - n_, 1);
   if (!all_finite(zeta_u_dot)) throw_non_finite("zeta_u_dot");
   zeta_u_dot_ = zeta_u_dot;
+  unactuated_at_rest_ = (zeta_u_dot_.array() == 0.0).all();
 }
 
 void Problem::set_vehicle_dofs(const std::vector<bool>& is_vehicle) {

@@ -36,7 +36,7 @@ Model::Model(std::vector<JointSpec> joints, std::vector<FrameSpec> frames,
     JointSpec& j = joints_[i];
     require_unique(joint_names, j.name, "joint");
     const std::string what = "joint '" + j.name + "'";
-    joint_placements_.push_back(Transform::from_matrix(j.T_parent_joint, (what + " placement").c_str()));
+    const Transform placement = Transform::from_matrix(j.T_parent_joint, (what + " placement").c_str());
     require_finite((what + " axis").c_str(), j.axis.data(), 3);
     const double norm = j.axis.norm();
     if (j.type != JointType::Fixed && norm < 1e-12) throw ModelError(what + " axis must be non-zero");
@@ -45,7 +45,6 @@ Model::Model(std::vector<JointSpec> joints, std::vector<FrameSpec> frames,
     for (int c = 0; c < 3; ++c) {
       if (j.axis == Eigen::Vector3d::Unit(c)) axis_index = c;
     }
-    joint_axis_index_.push_back(axis_index);
     // lower = +inf or upper = -inf leaves no position inside the limits even though lower <= upper.
     if (std::isnan(j.lower) || std::isnan(j.upper) || j.lower > j.upper || j.lower == kInf ||
         j.upper == -kInf) {
@@ -55,11 +54,10 @@ Model::Model(std::vector<JointSpec> joints, std::vector<FrameSpec> frames,
     if (!(j.velocity_limit > 0.0)) {
       throw BoundsError(what + " velocity_limit must be > 0 (got " + std::to_string(j.velocity_limit) + ")");
     }
-    if (j.type == JointType::Fixed) {
-      joint_zeta_index_.push_back(-1);
-      continue;
-    }
-    joint_zeta_index_.push_back(zeta_index++);
+    const bool fixed = j.type == JointType::Fixed;
+    joint_kinematics_.push_back({placement, j.axis, j.type, axis_index, fixed ? -1 : zeta_index});
+    if (fixed) continue;
+    ++zeta_index;
     arm_names_.push_back(j.name);
   }
   n_arm_ = zeta_index - kVehicleDof;
@@ -67,7 +65,7 @@ Model::Model(std::vector<JointSpec> joints, std::vector<FrameSpec> frames,
   upper_.resize(n_arm_);
   velocity_limit_.resize(n_arm_);
   for (std::size_t i = 0; i < joints_.size(); ++i) {
-    const int k = joint_zeta_index_[i] - kVehicleDof;
+    const int k = joint_kinematics_[i].zeta_index - kVehicleDof;
     if (k < 0) continue;
     lower_[k] = joints_[i].lower;
     upper_[k] = joints_[i].upper;
@@ -79,20 +77,16 @@ Model::Model(std::vector<JointSpec> joints, std::vector<FrameSpec> frames,
   std::set<std::string> frame_set;
   require_unique(frame_set, vehicle_frame, "frame");
   frame_names_.push_back(std::move(vehicle_frame));
-  frame_joints_.push_back(-1);
-  frame_placements_.emplace_back();
+  frame_kinematics_.push_back({Transform(), -1, true});
   for (const FrameSpec& f : frames) {
     require_unique(frame_set, f.name, "frame");
     if (f.joint < -1 || f.joint >= n_joints()) {
       throw ModelError("frame '" + f.name + "' is attached to joint " + std::to_string(f.joint) +
                        ", outside [-1, " + std::to_string(n_joints()) + ")");
     }
-    frame_placements_.push_back(Transform::from_matrix(f.T_joint_frame, ("frame '" + f.name + "' placement").c_str()));
+    const Transform T = Transform::from_matrix(f.T_joint_frame, ("frame '" + f.name + "' placement").c_str());
     frame_names_.push_back(f.name);
-    frame_joints_.push_back(f.joint);
-  }
-  for (const Transform& T : frame_placements_) {
-    frame_at_parent_.push_back(T.R == Eigen::Matrix3d::Identity() && T.p == Eigen::Vector3d::Zero());
+    frame_kinematics_.push_back({T, f.joint, T.R == Eigen::Matrix3d::Identity() && T.p == Eigen::Vector3d::Zero()});
   }
 }
 

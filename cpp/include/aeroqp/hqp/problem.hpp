@@ -92,6 +92,8 @@ class Problem {
   /// zeta_u_dot: n_full - n entries, the current non-actuated velocities (seed 000 eq 12).
   void set_unactuated_velocity(const VectorIn& zeta_u_dot);
   const VectorXd& unactuated_velocity() const { return zeta_u_dot_; }
+  /// True while every entry of zeta_u_dot is 0: the drift J_u zeta_u_dot of a (finite) task is 0 then.
+  bool unactuated_at_rest() const { return unactuated_at_rest_; }
 
   /// Data of seed 002 Algorithm 1 / eq 22: which variables are vehicle DOF (never locked) ...
   void set_vehicle_dofs(const std::vector<bool>& is_vehicle);
@@ -123,6 +125,7 @@ class Problem {
   bool has_bounds_ = false;
   std::vector<Index> actuated_, unactuated_;
   VectorXd zeta_u_dot_;
+  bool unactuated_at_rest_ = true;
   std::vector<bool> is_vehicle_;
   VectorXd q_, q_lower_, q_upper_;
   bool has_joint_state_ = false;

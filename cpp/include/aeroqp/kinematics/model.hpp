@@ -62,13 +62,13 @@ class Model {
 
   int n_joints() const { return static_cast<int>(joints_.size()); }
   const JointSpec& joint(int i) const { return joints_.at(i); }
-  JointType joint_type(int i) const { return joints_[i].type; }
-  const Transform& joint_placement(int i) const { return joint_placements_[i]; }
-  const Eigen::Vector3d& joint_axis(int i) const { return joints_[i].axis; }
+  JointType joint_type(int i) const { return joint_kinematics_[i].type; }
+  const Transform& joint_placement(int i) const { return joint_kinematics_[i].placement; }
+  const Eigen::Vector3d& joint_axis(int i) const { return joint_kinematics_[i].axis; }
   /// 0, 1, 2 when joint i's axis is exactly +x, +y, +z of its frame (fast path of the update), else -1.
-  int joint_axis_index(int i) const { return joint_axis_index_[i]; }
+  int joint_axis_index(int i) const { return joint_kinematics_[i].axis_index; }
   /// Index into zeta of joint i's coordinate, -1 for a fixed joint.
-  int joint_zeta_index(int i) const { return joint_zeta_index_[i]; }
+  int joint_zeta_index(int i) const { return joint_kinematics_[i].zeta_index; }
 
   /// Names and limits of the movable arm joints, in zeta order (size n_arm).
   const std::vector<std::string>& arm_joint_names() const { return arm_names_; }
@@ -79,10 +79,10 @@ class Model {
   int n_frames() const { return static_cast<int>(frame_names_.size()); }
   const std::vector<std::string>& frame_names() const { return frame_names_; }
   const std::string& frame_name(int f) const { return frame_names_.at(f); }
-  int frame_joint(int f) const { return frame_joints_[f]; }
-  const Transform& frame_placement(int f) const { return frame_placements_[f]; }
+  int frame_joint(int f) const { return frame_kinematics_[f].joint; }
+  const Transform& frame_placement(int f) const { return frame_kinematics_[f].placement; }
   /// True when frame f coincides with its parent (placement exactly the identity: the update copies it).
-  bool frame_at_parent(int f) const { return frame_at_parent_[f] != 0; }
+  bool frame_at_parent(int f) const { return frame_kinematics_[f].at_parent; }
   /// Frame index by name; throws UnknownNameError listing the known frames.
   int frame_id(const std::string& name) const;
   bool has_frame(const std::string& name) const;
@@ -91,19 +91,28 @@ class Model {
   const std::string& vehicle_frame() const { return frame_names_.front(); }
 
  private:
+  // What the forward kinematics and the Jacobians read of a joint or a frame, side by side: one or two cache
+  // lines per joint, not one per accessor (the specs keep the names and limits).
+  struct JointKinematics {
+    Transform placement;
+    Eigen::Vector3d axis;
+    JointType type;
+    int axis_index, zeta_index;
+  };
+  struct FrameKinematics {
+    Transform placement;
+    int joint;
+    bool at_parent;
+  };
   std::vector<JointSpec> joints_;
-  std::vector<Transform> joint_placements_;
-  std::vector<int> joint_zeta_index_;
-  std::vector<int> joint_axis_index_;
+  std::vector<JointKinematics> joint_kinematics_;
   int n_arm_ = 0;
   std::array<bool, kVehicleDof> actuated_vehicle_{};
   std::vector<int> actuated_, unactuated_;
   std::vector<std::string> arm_names_;
   Eigen::VectorXd lower_, upper_, velocity_limit_;
   std::vector<std::string> frame_names_;
-  std::vector<int> frame_joints_;
-  std::vector<Transform> frame_placements_;
-  std::vector<char> frame_at_parent_;
+  std::vector<FrameKinematics> frame_kinematics_;
 };
 
 /// Options of a model built from a Denavit-Hartenberg table (see from_dh).
