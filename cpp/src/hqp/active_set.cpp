@@ -764,15 +764,16 @@ bool ActiveSetLevels::eqp_eliminated() {
     for (Index i = 0; i < nf; ++i) M.row(i) = a_.Y.row(a_.free_var[at(i)]).head(ny);
     if (a_.qr_y.factorize_pivoted(std::max(kElimFloor, kElimMargin * s_.rank_tol)) < ny) return false;
   }
-  auto B = a_.NW.topLeftCorner(nf, p);
-  if (ny > 0) {
-    a_.qr_y.complement_basis(B);
-  } else {
-    B.setIdentity();
-  }
   auto N = a_.N.leftCols(p);
-  for (Index i = 0; i < nw; ++i) N.row(a_.ws_var[at(i)]).setZero();
-  for (Index i = 0; i < nf; ++i) N.row(a_.free_var[at(i)]) = B.row(i);
+  if (ny > 0) {
+    auto B = a_.NW.topLeftCorner(nf, p);
+    a_.qr_y.complement_basis(B);
+    for (Index i = 0; i < nw; ++i) N.row(a_.ws_var[at(i)]).setZero();
+    for (Index i = 0; i < nf; ++i) N.row(a_.free_var[at(i)]) = B.row(i);
+  } else {  // nothing frozen: N is the selection of the free variables, column i on free_var[i]
+    N.setZero();
+    for (Index i = 0; i < p; ++i) N(a_.free_var[at(i)], i) = 1.0;
+  }
   // dp: the fixed variables to their bounds (a member at its bound to the tolerance does not move), the
   // free ones by the least-norm change that keeps the frozen rows (Y^T dp = 0), orthogonal to N.
   a_.dp.setZero();
@@ -801,16 +802,11 @@ bool ActiveSetLevels::eqp_eliminated() {
   }
   // Objective rows in N coordinates (equalities, then soft-active inequalities); g = their residuals after
   // dp. The level's rows times N as blocks (the soft rows picked from all of C's).
-  // N a signed selection pays (a column copy per column) on 3 or more dense rows, as rows_times takes it.
-  // Without frozen rows (ny = 0) N is the selection of the free variables, column i on free_var[i].
+  // N a signed selection pays (a column copy per column) on 3 or more dense rows, as rows_times takes it;
+  // with nothing frozen it is one by construction, its columns' rows the free variables.
   const bool blocks = me_ >= 3 || (any_soft && mi_ >= 3);
-  bool n_selection = p > 0 && blocks;
-  if (n_selection && ny == 0) {
-    std::copy(a_.free_var.begin(), a_.free_var.begin() + p, a_.basis_unit.begin());
-  } else if (n_selection) {
-    n_selection = selection_basis(a_.N, p, a_.basis_unit);
-  }
-  const Index* selection = n_selection ? a_.basis_unit.data() : nullptr;
+  const bool n_selection = p > 0 && blocks && (ny == 0 || selection_basis(a_.N, p, a_.basis_unit));
+  const Index* selection = n_selection ? (ny == 0 ? a_.free_var.data() : a_.basis_unit.data()) : nullptr;
   if (p > 0 && me_ > 0) rows_times(w_.E, a_.E_unit, eb_, me_, a_.N, p, selection, a_.OZ);
   if (p > 0 && any_soft) rows_times(w_.C, a_.C_unit, ib_, mi_, a_.N, p, selection, a_.CN);
   mo_ = 0;
