@@ -247,3 +247,31 @@ def test_warm_equality_level_below_active_bounds_matches_reference() -> None:
         ref = lexicographic(n, levels, lb, ub)
         np.testing.assert_allclose(x, ref.x, atol=1e-9, err_msg=f"cycle {k}")
         np.testing.assert_allclose([level_value(L, x) for L in levels], ref.values, atol=1e-12, err_msg=f"cycle {k}")
+
+
+def test_level_pressed_into_its_bounds_freezes_them_for_the_levels_below() -> None:
+    # Level 0 (6 rows on 8 variables, a far target) drives the 6 boxed variables into their bounds with
+    # nonzero multipliers: they are at those bounds at every minimiser of level 0, so they are frozen with its
+    # rows, and the 2 free variables are then fixed by its rows too. The levels below have nothing left to
+    # search (0 iterations, warm or cold), and their values are the reference's.
+    n, pressed = 8, 0
+    lb = np.array([-np.inf, -np.inf, *[-0.1] * 6])
+    ub = -lb
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        no_rows = (np.zeros((0, n)), np.zeros(0), np.zeros(0))
+        levels = [
+            Level(rng.standard_normal((6, n)), 10.0 * rng.standard_normal(6), *no_rows),
+            Level(rng.standard_normal((2, n)), rng.standard_normal(2), *no_rows),
+            Level(rng.standard_normal((3, n)), rng.standard_normal(3), *no_rows),
+        ]
+        ref = lexicographic(n, levels, lb, ub)
+        h = build(n, levels, lb, ub, backend="active_set")
+        for _ in range(2):  # cold, then warm from the same working sets
+            x = h.solve()
+            ours = np.array([level_value(L, x) for L in levels])
+            np.testing.assert_allclose(ours, ref.values, rtol=TOL, atol=TOL, err_msg=f"seed {seed}")
+            if np.all(np.abs(np.abs(x[2:]) - 0.1) < 1e-12):
+                pressed += 1
+                assert list(h.results.level_iterations[1:]) == [0, 0], f"seed {seed}"
+    assert pressed >= 20, pressed

@@ -7,6 +7,11 @@
 // squares with its violated bound as target, and the line search stops where a row changes side (the
 // objective is a C^1 piecewise quadratic). After the level, its equality rows and the inequality rows left
 // violated are frozen at their values (Z shrinks), the others become hard constraints for the levels below.
+// So are the level's working-set members when each has a nonzero multiplier (beyond the tolerance) at the
+// level's optimum: such a member is at its bound at every minimiser of the level (the objective's gradient
+// is the same at all of them, so each one's complementarity term is zero), and the levels below, which
+// stay among those minimisers, cannot move it. A level pressed against its bounds (a task driving joints
+// into their limits) then leaves the levels below no freedom, or less, to search.
 //
 // Factorizations are reused: Z carries the decomposition of all frozen rows from level to level, and the
 // QR of a level's reduced objective doubles as the null-space update when nothing else is active. A working
@@ -85,6 +90,7 @@ class ActiveSetLevels {
   void update_null_space(const WorkingSetQr& qr);
   bool working_set_rows_frozen(Index members);
   void update_null_space_past_working_set();
+  bool freeze_strict_on_selection(Index mf, double scale);
   int solve_level(int k, SolveStatus& status);
   bool solve_equalities();
   bool hard_feasible() const;
@@ -106,6 +112,7 @@ class ActiveSetLevels {
   void remove_ws(Index pos);
   void truncate_qr(Index pos);
   void clear_ws();
+  void pin_members(Index members, bool strict_only);
   bool soft_from_values();
   bool soft_consistent() const;
   bool set_soft(Index row, std::int8_t state);
@@ -138,10 +145,15 @@ class ActiveSetLevels {
   // in N coordinates over elim_p_ free directions, with the first elim_members_ working-set members fixed.
   bool eliminated_ = false, eliminated_in_level_ = false;
   Index elim_members_ = 0, elim_p_ = 0;
+  // The last multiplier check, at the level's optimum (undamped), found strict_members_ of the first
+  // checked_members_ working-set members strict (ws_strict): a multiplier of the right sign beyond the
+  // tolerance, or an equality (lower = upper). They are frozen with the level's rows. 0 when stale.
+  Index checked_members_ = 0, strict_members_ = 0;
+  bool all_strict() const { return checked_members_ > 0 && strict_members_ == checked_members_; }
 };
 
 bool ActiveSetLevels::usable(Index id, int side) const {
-  if (id < 0 || id >= n_ + w_.C.rows()) return false;
+  if (id < 0 || id >= n_ + w_.C.rows() || a_.pinned[static_cast<std::size_t>(id)]) return false;
   if (id < n_ && !w_.has_bounds) return false;
   if (id >= n_ && !a_.hard[static_cast<std::size_t>(id - n_)]) return false;
   return std::isfinite(bound(id, side));
@@ -185,6 +197,27 @@ void ActiveSetLevels::clear_ws() {
   a_.gt_count = 0;
   a_.qr_w.truncate(0);
   mt_dirty_ = true;
+}
+
+void ActiveSetLevels::pin_members(Index members, bool strict_only) {
+  // The first `members` working-set members (with strict_only, those of them that ws_strict marks) are in
+  // the span of the rows the level freezes: they hold on every level below and leave the working set for
+  // the rest of the solve.
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < a_.ws.size(); ++i) {
+    const Index id = a_.ws[i];
+    if (static_cast<Index>(i) < members && (!strict_only || a_.ws_strict[i])) {
+      a_.in_ws[at(id)] = 0;
+      a_.pinned[at(id)] = 1;
+      continue;
+    }
+    a_.ws[kept] = id;
+    a_.ws_side[kept] = a_.ws_side[i];
+    ++kept;
+  }
+  a_.ws.resize(kept);
+  a_.ws_side.resize(kept);
+  a_.gt_count = 0;
 }
 
 bool ActiveSetLevels::soft_consistent() const {
@@ -503,6 +536,64 @@ void ActiveSetLevels::update_null_space_past_working_set() {
   z_changed();
 }
 
+bool ActiveSetLevels::freeze_strict_on_selection(Index mf, double scale) {
+  // The null-space update that also freezes the strict working-set members, when each is a variable bound
+  // or a selection row on a variable of a signed-selection Z: in Z coordinates its row is then a unit
+  // vector e_c, and null([F; e_c ...]) is null(F) restricted to the other coordinates. F (the first mf
+  // columns of qr_f, r x mf: the level's frozen rows) loses the strict coordinates' rows, and Z <- Z B
+  // with B the complement of what is left, zero at those coordinates. False (nothing done) otherwise.
+  if (!z_selection_) return false;
+  const Index r = a_.r, checked = checked_members_;
+  Index marked = 0;
+  bool unit = true;
+  for (Index i = 0; i < checked && unit; ++i) {
+    if (!a_.ws_strict[at(i)]) continue;
+    const Index id = a_.ws[at(i)];
+    const Index j = id < n_ ? id : a_.C_unit[at(id - n_)];
+    unit = j >= 0 && (z_identity_ || a_.z_col[at(j)] >= 0);
+    if (unit && !a_.frozen_var[at(j)]) {
+      a_.frozen_var[at(j)] = 1;
+      ++marked;
+    }
+  }
+  Index nr = 0;
+  if (unit) {
+    for (Index c = 0; c < r; ++c) {
+      if (!a_.frozen_var[at(z_identity_ ? c : a_.z_unit[at(c)])]) a_.coords[at(nr++)] = c;
+    }
+  }
+  for (Index j = 0; j < n_ && marked > 0; ++j) {
+    marked -= a_.frozen_var[at(j)];
+    a_.frozen_var[at(j)] = 0;
+  }
+  if (!unit) return false;
+  auto F = a_.qr_f.matrix(r, mf);
+  for (Index col = 0; col < mf; ++col) {
+    for (Index i = 0; i < nr; ++i) F(i, col) = F(a_.coords[at(i)], col);  // coords ascending: in place
+  }
+  a_.qr_f.matrix(nr, mf);
+  a_.qr_f.factorize_pivoted(std::max(s_.rank_tol * scale, s_.truncation));
+  pin_members(checked, true);
+  const Index r_new = nr - a_.qr_f.size();
+  a_.y_valid = false;  // its complement would cost a product as large as the update
+  if (r_new == 0) {
+    a_.r = 0;
+    z_identity_ = false;
+    return true;
+  }
+  auto Bk = a_.NW.topLeftCorner(nr, r_new);
+  a_.qr_f.complement_basis(Bk);
+  auto B = a_.GT.topLeftCorner(r, r_new);
+  B.setZero();
+  for (Index i = 0; i < nr; ++i) B.row(a_.coords[at(i)]) = Bk.row(i);
+  z_times(a_.Znew.leftCols(r_new), B);
+  a_.Z.swap(a_.Znew);
+  a_.r = r_new;
+  z_identity_ = false;
+  z_changed();
+  return true;
+}
+
 void ActiveSetLevels::begin_level(int k) {
   const EffectiveLevel& e = w_.levels[static_cast<std::size_t>(k)];
   eb_ = e.eq_begin;
@@ -513,6 +604,7 @@ void ActiveSetLevels::begin_level(int k) {
   a_.y0 = w_.y;
   objective_qr_reusable_ = selection_step_ = false;
   eliminated_ = eliminated_in_level_ = false;
+  checked_members_ = strict_members_ = 0;
   a_.gt_count = 0;
   a_.qr_w.reset(r);
   obj_dirty_ = mt_dirty_ = true;
@@ -581,6 +673,7 @@ void ActiveSetLevels::eqp() {
   // Equality-constrained least squares from the current y: the working-set constraints pinned at their
   // bounds, the objective rows in least squares; y + d is the minimiser.
   eliminated_ = objective_spans_ = false;
+  checked_members_ = 0;
   if (eqp_eliminated()) return;
   sync_ws();
   const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
@@ -889,19 +982,28 @@ bool ActiveSetLevels::multipliers_eliminated(Index& worst) {
     for (Index i = 0; i < ny; ++i) nu[a_.qr_y.perm(i)] = nu_p[i];
   }
   worst = -1;
-  double best = s_.feasibility_tol * (1.0 + gnorm);
+  const double tol = s_.feasibility_tol * (1.0 + gnorm);
+  double best = tol;
+  strict_members_ = 0;
   for (Index i = 0; i < nw; ++i) {
     const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)];
-    if (lower(id) == upper(id)) continue;
+    a_.ws_strict[at(i)] = 1;
+    if (lower(id) == upper(id)) {
+      ++strict_members_;
+      continue;
+    }
     const double c = id < n_ ? 1.0 : w_.C(id - n_, j);
     const double mu = (gy[j] - (ny > 0 ? a_.Y.row(j).head(ny).dot(nu) : 0.0)) / c;
     const double zj = std::sqrt(std::max(0.0, 1.0 - (ny > 0 ? a_.Y.row(j).head(ny).squaredNorm() : 0.0)));
     const double wrong = a_.ws_side[at(i)] * mu * std::abs(c) * zj;
+    a_.ws_strict[at(i)] = wrong < -tol;
+    strict_members_ += a_.ws_strict[at(i)];
     if (wrong > best) {
       best = wrong;
       worst = i;
     }
   }
+  checked_members_ = worst < 0 ? nw : 0;  // eliminated EQPs are undamped
   return worst < 0;
 }
 
@@ -929,7 +1031,7 @@ double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, I
   };
   if (w_.has_bounds) {
     for (Index j = 0; j < n_; ++j) {
-      if (a_.in_ws[static_cast<std::size_t>(j)]) continue;
+      if (a_.in_ws[static_cast<std::size_t>(j)] || a_.pinned[static_cast<std::size_t>(j)]) continue;
       const double dj = a_.d[j];
       if (negligible(dj, 1.0)) continue;
       if (dj > 0.0 && std::isfinite(w_.ub[j])) consider((w_.ub[j] - w_.y[j]) / dj, 1, j, 1);
@@ -937,7 +1039,8 @@ double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, I
     }
   }
   for (Index row = 0; row < ib_; ++row) {
-    if (!a_.hard[static_cast<std::size_t>(row)] || a_.in_ws[static_cast<std::size_t>(n_ + row)]) continue;
+    const std::size_t id = static_cast<std::size_t>(n_ + row);
+    if (!a_.hard[static_cast<std::size_t>(row)] || a_.in_ws[id] || a_.pinned[id]) continue;
     const double dr = a_.Cd[row];
     if (negligible(dr, w_.C_norm[row])) continue;
     if (dr > 0.0 && std::isfinite(w_.up[row])) consider((w_.up[row] - a_.Cy[row]) / dr, 1, n_ + row, 1);
@@ -970,6 +1073,7 @@ bool ActiveSetLevels::multipliers_ok(Index& worst) {
   if (eliminated_) return multipliers_eliminated(worst);
   const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
   worst = -1;
+  checked_members_ = 0;
   if (nw == 0) return true;
   auto resid = a_.tmp.head(mo_);
   for (Index i = 0; i < mo_; ++i) {
@@ -988,16 +1092,27 @@ bool ActiveSetLevels::multipliers_ok(Index& worst) {
   auto mu = a_.mu.head(nw);
   mu = grad.head(nw);
   a_.qr_w.solve_r(mu);
-  double best = s_.feasibility_tol * (1.0 + gnorm);
+  const double tol = s_.feasibility_tol * (1.0 + gnorm);
+  double best = tol;
+  strict_members_ = 0;
   for (Index i = 0; i < nw; ++i) {
     const Index id = a_.ws[static_cast<std::size_t>(i)];
-    if (lower(id) == upper(id)) continue;
+    a_.ws_strict[at(i)] = 1;
+    if (lower(id) == upper(id)) {
+      ++strict_members_;
+      continue;
+    }
     const double wrong = a_.ws_side[static_cast<std::size_t>(i)] * mu[i] * a_.gt_norm[i];
+    a_.ws_strict[at(i)] = wrong < -tol;
+    strict_members_ += a_.ws_strict[at(i)];
     if (wrong > best) {
       best = wrong;
       worst = i;
     }
   }
+  // Damped, the level's rows are frozen at a point that does not minimise its own objective: the
+  // multipliers then say nothing about the levels below.
+  checked_members_ = worst < 0 && lambda_ == 0.0 ? nw : 0;
   return worst < 0;
 }
 
@@ -1006,12 +1121,13 @@ bool ActiveSetLevels::hard_feasible() const {
   // aside: they are at their bounds by construction).
   if (w_.has_bounds) {
     for (Index j = 0; j < n_; ++j) {
-      if (a_.in_ws[static_cast<std::size_t>(j)]) continue;
+      if (a_.in_ws[static_cast<std::size_t>(j)] || a_.pinned[static_cast<std::size_t>(j)]) continue;
       if (!(w_.y[j] <= w_.ub[j] + feas_tol(w_.ub[j]) && w_.y[j] >= w_.lb[j] - feas_tol(w_.lb[j]))) return false;
     }
   }
   for (Index row = 0; row < ib_; ++row) {
-    if (!a_.hard[static_cast<std::size_t>(row)] || a_.in_ws[static_cast<std::size_t>(n_ + row)]) continue;
+    const std::size_t id = static_cast<std::size_t>(n_ + row);
+    if (!a_.hard[static_cast<std::size_t>(row)] || a_.in_ws[id] || a_.pinned[id]) continue;
     if (!(a_.Cy[row] <= w_.up[row] + feas_tol(w_.up[row]) && a_.Cy[row] >= w_.lo[row] - feas_tol(w_.lo[row]))) {
       return false;
     }
@@ -1122,6 +1238,7 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
         // step, against cycling at a kink) may have left its bounds: then its state is wrong and the
         // point is not optimal for the true objective; restart from consistent states.
         if (soft_consistent()) break;
+        checked_members_ = 0;
         soft_from_values();
         continue;
       }
@@ -1289,10 +1406,14 @@ void ActiveSetLevels::finish_level(int k) {
   }
   // Null-space update Z <- Z B, B an orthonormal basis of the complement of the frozen rows (in Z coords).
   const bool reuse = objective_qr_reusable_ && objective_is_frozen && mo_ == mf;
+  // The working-set members are frozen too when their multipliers say so (members_strict_) or when the
+  // level's rows already span theirs (working_set_rows_frozen): the null space is then that of the members
+  // and the objective rows, which the EQP's factorizations give.
   if (eliminated_) {
-    if (reuse && working_set_rows_frozen(elim_members_)) {
+    if (reuse && (all_strict() || working_set_rows_frozen(elim_members_))) {
       // The frozen rows span the fixed variables' rows: null(F Z) lies in span(N), where it is the
       // complement of the objective's QR (qr_m, in N coordinates). Z <- N (last columns of Q_M).
+      pin_members(elim_members_, false);
       const Index p = elim_p_, r_new = p > 0 && !objective_spans_ ? p - a_.qr_m.size() : 0;
       z_identity_ = false;
       if (r_new == 0) {
@@ -1308,7 +1429,8 @@ void ActiveSetLevels::finish_level(int k) {
       z_changed();
       return;
     }
-  } else if (reuse && a_.qr_w.size() > 0 && working_set_rows_frozen(a_.qr_w.size())) {
+  } else if (reuse && a_.qr_w.size() > 0 && (all_strict() || working_set_rows_frozen(a_.qr_w.size()))) {
+    pin_members(a_.qr_w.size(), false);
     update_null_space_past_working_set();
     return;
   }
@@ -1319,14 +1441,30 @@ void ActiveSetLevels::finish_level(int k) {
     return;
   }
   if (eliminated_ || !(reuse && a_.qr_w.size() == 0)) {
-    auto F = a_.qr_f.matrix(r, mf);
+    // The strict working-set members' rows (in Z coordinates) follow the level's.
+    const Index checked = checked_members_, strict = checked > 0 ? strict_members_ : 0;
+    auto F = a_.qr_f.matrix(r, mf + strict);
     if (me_ > 0) F.leftCols(me_) = a_.EZ.topLeftCorner(me_, r).transpose();
     double scale = me_ > 0 ? w_.E_norm.segment(eb_, me_).maxCoeff() : 0.0;
     for (Index i = 0; i < mi_; ++i) {
       if (!a_.hard[static_cast<std::size_t>(ib_ + i)]) scale = std::max(scale, w_.C_norm[ib_ + i]);
     }
+    if (strict > 0 && freeze_strict_on_selection(mf, scale)) return;
+    const auto Z = a_.Z.leftCols(r);
+    for (Index i = 0, col = mf; i < checked; ++i) {
+      if (!a_.ws_strict[at(i)]) continue;
+      const Index id = a_.ws[at(i)];
+      if (id < n_) {
+        F.col(col) = Z.row(id).transpose();
+      } else {
+        F.col(col).noalias() = Z.transpose() * w_.C.row(id - n_).transpose();
+      }
+      scale = std::max(scale, norm(id));
+      ++col;
+    }
     a_.qr_f.factorize_pivoted(std::max(s_.rank_tol * scale, s_.truncation));
     qr = &a_.qr_f;
+    if (strict > 0) pin_members(checked, true);
   }
   if (qr->size() > 0) update_null_space(*qr);
 }
@@ -1342,6 +1480,7 @@ SolveStatus ActiveSetLevels::run(Results& res) {
   // Y (the frozen rows' span) is only of use to variable elimination, on bounds and inequality rows.
   a_.y_valid = w_.has_bounds || w_.C.rows() > 0;
   std::fill(a_.hard.begin(), a_.hard.end(), std::int8_t{0});
+  std::fill(a_.pinned.begin(), a_.pinned.end(), std::int8_t{0});
   clear_ws();
   if (w_.has_bounds) {
     for (Index j = 0; j < n_; ++j) {
@@ -1451,7 +1590,8 @@ void setup_active_set(Workspace& w) {
   a.mt_applied = 0;
   a.qr_m.reserve(n, obj_max);
   a.qr_l.reserve(obj_max + n, n);
-  a.qr_f.reserve(std::max(n, obj_max), obj_max);  // also M (objective rows x free directions)
+  // F: a level's frozen rows and its strict working-set members; also M (objective rows x free directions)
+  a.qr_f.reserve(std::max(n, obj_max), obj_max + n);
   a.ws.clear();
   a.ws.reserve(static_cast<std::size_t>(n + mc + 1));
   a.ws_side.clear();
@@ -1459,6 +1599,9 @@ void setup_active_set(Workspace& w) {
   a.ws_init.reserve(static_cast<std::size_t>(n + mc + 1));
   a.ws_init_side.reserve(static_cast<std::size_t>(n + mc + 1));
   a.in_ws.assign(static_cast<std::size_t>(n + mc), 0);
+  a.pinned.assign(static_cast<std::size_t>(n + mc), 0);
+  a.ws_strict.assign(static_cast<std::size_t>(n + mc + 1), 0);
+  a.coords.assign(static_cast<std::size_t>(n), 0);
   a.hard.assign(static_cast<std::size_t>(mc), 0);
   a.soft.assign(static_cast<std::size_t>(mc), 0);
   a.soft_guess.assign(static_cast<std::size_t>(mc), 0);

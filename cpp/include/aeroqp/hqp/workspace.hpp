@@ -79,6 +79,11 @@ struct ActiveSetWork {
   std::vector<Index> ws_init;       ///< working set inherited from the level above (active at its end)
   std::vector<std::int8_t> ws_init_side;
   std::vector<std::int8_t> in_ws;   ///< per hard id (n + rows of C): side in the working set or 0
+  /// Per hard id: 1 once a level froze it at its bound (a working-set member with a nonzero multiplier):
+  /// its row is in the span of the frozen rows, so it holds on every level below and is no constraint there.
+  std::vector<std::int8_t> pinned;
+  std::vector<std::int8_t> ws_strict;  ///< per working-set position: strict at the last multiplier check
+  std::vector<Index> coords;  ///< the coordinates of Z a null-space update keeps (scratch)
   std::vector<std::int8_t> hard;    ///< per row of C: 1 when a hard constraint for the current level
   std::vector<std::int8_t> soft;    ///< per row of C: soft state of the current level's rows
   // Warm start: the final working set and soft states of each level at the previous cycle.
