@@ -93,6 +93,7 @@ class ActiveSetLevels {
   bool freeze_strict_on_selection(Index mf, double scale);
   int solve_level(int k, SolveStatus& status);
   bool solve_equalities();
+  bool solve_line();
   bool hard_feasible() const;
   void finish_level(int k);
   bool tight(Index pos) const;
@@ -139,6 +140,9 @@ class ActiveSetLevels {
   // The level's rows were selection rows solved on a signed-selection Z (selection_step): it froze the
   // columns in frozen_cols, which the null-space update drops.
   bool selection_step_ = false;
+  // The level was solved along the one direction left (solve_line); line_spans_: its rows move along it,
+  // so freezing them leaves no freedom.
+  bool line_step_ = false, line_spans_ = false;
   // The objective rows (OZ) must be rebuilt (new level, soft states changed); MT must be rebuilt from OZ.
   bool obj_dirty_ = true, mt_dirty_ = true;
   // The last EQP eliminated the fixed variables (eqp_eliminated): its objective, qr_m and multipliers are
@@ -602,7 +606,7 @@ void ActiveSetLevels::begin_level(int k) {
   mi_ = e.in_rows;
   const Index r = a_.r;
   a_.y0 = w_.y;
-  objective_qr_reusable_ = selection_step_ = false;
+  objective_qr_reusable_ = selection_step_ = line_step_ = line_spans_ = false;
   eliminated_ = eliminated_in_level_ = false;
   checked_members_ = strict_members_ = 0;
   a_.gt_count = 0;
@@ -1156,6 +1160,7 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
     soft_from_values();
     return 0;
   }
+  if (a_.r == 1 && mi_ == 0 && me_ > 0 && lambda_ == 0.0 && solve_line()) return 1;
   const bool warm = s_.warm_start && a_.guess_valid;
   const bool guessed = warm && a_.guess_count[static_cast<std::size_t>(k)] > 0;
   int it = 0;
@@ -1246,6 +1251,43 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
     }
   }
   return it;
+}
+
+bool ActiveSetLevels::solve_line() {
+  // One direction left (y + t z, z the unit column of Z) and equality rows only: the level's objective is
+  // the quadratic |a t - g|^2 (a = E_k z, g = the residuals at y), whose minimiser over the feasible
+  // interval of t (which holds 0: y is feasible) is its unconstrained one, a . g / |a|^2, cut at the first
+  // hard constraint the ray meets: one ratio test, no factorization. Rows with a at rounding level do not
+  // move y (the minimum-norm step, as the least squares would take). The constraint that cuts the step is
+  // the working set handed down. a is scaled by its largest entry (no underflow of the squares); false
+  // (nothing done) when the step overflows, which the general path handles.
+  double amax = 0.0;
+  for (Index i = 0; i < me_; ++i) amax = std::max(amax, std::abs(a_.EZ(i, 0)));
+  double aa = 0.0, ag = 0.0;
+  if (amax > 0.0) {
+    for (Index i = 0; i < me_; ++i) {
+      const Index row = eb_ + i;
+      const double a = a_.EZ(i, 0) / amax, g = w_.f[row] - row_dot(w_.E, a_.E_unit[at(row)], row, w_.y);
+      aa += a * a;
+      ag += a * g;
+    }
+  }
+  const double tol = std::max(s_.rank_tol * w_.E_norm.segment(eb_, me_).maxCoeff(), s_.truncation);
+  const bool spans = amax * std::sqrt(aa) > tol;
+  const double t = spans ? ag / aa / amax : 0.0;
+  if (!std::isfinite(t)) return false;
+  line_step_ = true;
+  line_spans_ = spans;
+  clear_ws();
+  if (t == 0.0) return true;
+  a_.d = t * a_.Z.col(0);
+  if (ib_ > 0) c_times(0, ib_, a_.d, a_.Cd);
+  int kind = 0;
+  Index which = -1;
+  std::int8_t side = 0;
+  apply_step(ratio_test(kind, which, side, -1));
+  if (kind == 1) add_ws(which, side);
+  return true;
 }
 
 bool ActiveSetLevels::solve_equalities() {
@@ -1400,6 +1442,13 @@ void ActiveSetLevels::finish_level(int k) {
   }
   // No level below: nothing uses the null space any more.
   if (r == 0 || mf == 0 || k + 1 == static_cast<int>(w_.levels.size())) return;
+  if (line_step_) {
+    if (line_spans_) {
+      a_.r = 0;
+      z_identity_ = false;
+    }
+    return;
+  }
   if (selection_step_) {
     drop_frozen_columns();
     return;
