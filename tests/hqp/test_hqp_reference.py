@@ -275,3 +275,30 @@ def test_level_pressed_into_its_bounds_freezes_them_for_the_levels_below() -> No
                 pressed += 1
                 assert list(h.results.level_iterations[1:]) == [0, 0], f"seed {seed}"
     assert pressed >= 20, pressed
+
+
+def test_member_with_zero_multiplier_stays_free_for_the_levels_below() -> None:
+    # Variable 2 starts at its lower bound (0 is outside its range) and level 0's column of it is a
+    # combination of the free variables' columns, so its multiplier is zero at level 0's optimum: it is not
+    # frozen, and the levels below may move it along the one direction level 0 leaves (its column
+    # compensated by variables 0 and 1), which level 1 (variable 2 to 0.4) takes. Variable 3 is pressed
+    # into its bound (frozen). Values as the reference's, cold and warm.
+    n = 4
+    lb = np.array([-np.inf, -np.inf, 0.2, -0.1])
+    ub = np.array([np.inf, np.inf, 0.5, 0.1])
+    no_rows = (np.zeros((0, n)), np.zeros(0), np.zeros(0))
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        E0 = rng.standard_normal((3, n))
+        E0[:, 2] = E0[:, :2] @ rng.standard_normal(2)
+        levels = [
+            Level(E0, 5.0 * rng.standard_normal(3), *no_rows),
+            Level(np.eye(n)[2:3], np.array([0.4]), *no_rows),
+            Level(rng.standard_normal((2, n)), rng.standard_normal(2), *no_rows),
+        ]
+        ref = lexicographic(n, levels, lb, ub)
+        h = build(n, levels, lb, ub, backend="active_set")
+        for _ in range(2):
+            x = h.solve()
+            ours = np.array([level_value(L, x) for L in levels])
+            np.testing.assert_allclose(ours, ref.values, rtol=TOL, atol=TOL, err_msg=f"seed {seed}")

@@ -91,6 +91,7 @@ class ActiveSetLevels {
   bool working_set_rows_frozen(Index members);
   void update_null_space_past_working_set();
   bool freeze_strict_on_selection(Index mf, double scale);
+  void freeze_past_one_weak_member();
   int solve_level(int k, SolveStatus& status);
   bool solve_equalities();
   bool solve_line();
@@ -537,6 +538,41 @@ void ActiveSetLevels::update_null_space_past_working_set() {
   a_.Z.swap(a_.Znew);
   a_.r = r_new;
   z_identity_ = false;
+  z_changed();
+}
+
+void ActiveSetLevels::freeze_past_one_weak_member() {
+  // After an eliminated EQP on Z = I whose objective rows span the free variables (M = O N of full column
+  // rank, factorized by least_squares_free in qr_f: M P = Q R), with every working-set member strict but
+  // one, on variable v: the rows the level freezes and the strict members leave the directions d on the
+  // free variables and v with M d_free + o_v d_v = 0 (o_v: the objective rows' column v). With
+  // c = Q^T o_v, that is nothing when c's part below the first p rows is above the rank tolerance, and
+  // otherwise the one direction d_v = 1, d_free = -P R^-1 c_top: one reflection pass and a triangular
+  // solve instead of a factorization of the frozen rows.
+  const Index nw = checked_members_, p = elim_p_;
+  Index v = -1;
+  for (Index i = 0; i < nw; ++i) {
+    if (!a_.ws_strict[at(i)]) v = a_.ws_var[at(i)];
+  }
+  auto c = a_.tmp.head(me_);
+  for (Index i = 0; i < me_; ++i) c[i] = w_.E(eb_ + i, v);
+  a_.qr_f.apply_qt(c);
+  const double tol = std::max(s_.rank_tol * a_.obj_norm.head(me_).maxCoeff(), s_.truncation);
+  pin_members(nw, true);
+  z_identity_ = false;
+  a_.y_valid = false;
+  if (linalg::column_norm(c.data() + p, me_ - p) > tol) {
+    a_.r = 0;
+    return;
+  }
+  auto x = c.head(p);
+  a_.qr_f.solve_r(x);
+  auto z = a_.Z.col(0);
+  z.setZero();
+  for (Index j = 0; j < p; ++j) z[a_.free_var[at(a_.qr_f.perm(j))]] = -x[j];
+  z[v] = 1.0;
+  z /= linalg::column_norm(z.data(), n_);
+  a_.r = 1;
   z_changed();
 }
 
@@ -1476,6 +1512,11 @@ void ActiveSetLevels::finish_level(int k) {
       a_.r = r_new;
       a_.y_valid = false;
       z_changed();
+      return;
+    }
+    if (reuse && objective_spans_ && z_identity_ && mi_ == 0 && checked_members_ > 0 &&
+        strict_members_ + 1 == checked_members_) {
+      freeze_past_one_weak_member();
       return;
     }
   } else if (reuse && a_.qr_w.size() > 0 && (all_strict() || working_set_rows_frozen(a_.qr_w.size()))) {
