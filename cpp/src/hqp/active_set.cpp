@@ -11,7 +11,8 @@
 // level's optimum: such a member is at its bound at every minimiser of the level (the objective's gradient
 // is the same at all of them, so each one's complementarity term is zero), and the levels below, which
 // stay among those minimisers, cannot move it. A level pressed against its bounds (a task driving joints
-// into their limits) then leaves the levels below no freedom, or less, to search.
+// into their limits) then leaves the levels below no freedom, or less, to search; a level left one direction
+// is a line search (solve_line).
 //
 // Factorizations are reused: Z carries the decomposition of all frozen rows from level to level, and the
 // QR of a level's reduced objective doubles as the null-space update when nothing else is active. A working
@@ -1491,7 +1492,7 @@ void ActiveSetLevels::finish_level(int k) {
   }
   // Null-space update Z <- Z B, B an orthonormal basis of the complement of the frozen rows (in Z coords).
   const bool reuse = objective_qr_reusable_ && objective_is_frozen && mo_ == mf;
-  // The working-set members are frozen too when their multipliers say so (members_strict_) or when the
+  // The working-set members are frozen too when their multipliers say so (all_strict) or when the
   // level's rows already span theirs (working_set_rows_frozen): the null space is then that of the members
   // and the objective rows, which the EQP's factorizations give.
   if (eliminated_) {
