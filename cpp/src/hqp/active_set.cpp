@@ -156,6 +156,10 @@ class ActiveSetLevels {
   // tolerance, or an equality (lower = upper). They are frozen with the level's rows. 0 when stale.
   Index checked_members_ = 0, strict_members_ = 0;
   bool all_strict() const { return checked_members_ > 0 && strict_members_ == checked_members_; }
+  void record_member(Index pos, bool strict) {
+    a_.ws_strict[static_cast<std::size_t>(pos)] = strict;
+    strict_members_ += strict;
+  }
 };
 
 bool ActiveSetLevels::usable(Index id, int side) const {
@@ -1028,17 +1032,15 @@ bool ActiveSetLevels::multipliers_eliminated(Index& worst) {
   strict_members_ = 0;
   for (Index i = 0; i < nw; ++i) {
     const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)];
-    a_.ws_strict[at(i)] = 1;
     if (lower(id) == upper(id)) {
-      ++strict_members_;
+      record_member(i, true);
       continue;
     }
     const double c = id < n_ ? 1.0 : w_.C(id - n_, j);
     const double mu = (gy[j] - (ny > 0 ? a_.Y.row(j).head(ny).dot(nu) : 0.0)) / c;
     const double zj = std::sqrt(std::max(0.0, 1.0 - (ny > 0 ? a_.Y.row(j).head(ny).squaredNorm() : 0.0)));
     const double wrong = a_.ws_side[at(i)] * mu * std::abs(c) * zj;
-    a_.ws_strict[at(i)] = wrong < -tol;
-    strict_members_ += a_.ws_strict[at(i)];
+    record_member(i, wrong < -tol);
     if (wrong > best) {
       best = wrong;
       worst = i;
@@ -1138,14 +1140,12 @@ bool ActiveSetLevels::multipliers_ok(Index& worst) {
   strict_members_ = 0;
   for (Index i = 0; i < nw; ++i) {
     const Index id = a_.ws[static_cast<std::size_t>(i)];
-    a_.ws_strict[at(i)] = 1;
     if (lower(id) == upper(id)) {
-      ++strict_members_;
+      record_member(i, true);
       continue;
     }
     const double wrong = a_.ws_side[static_cast<std::size_t>(i)] * mu[i] * a_.gt_norm[i];
-    a_.ws_strict[at(i)] = wrong < -tol;
-    strict_members_ += a_.ws_strict[at(i)];
+    record_member(i, wrong < -tol);
     if (wrong > best) {
       best = wrong;
       worst = i;
