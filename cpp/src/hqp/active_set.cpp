@@ -147,6 +147,11 @@ class ActiveSetLevels {
   bool line_step_ = false, line_spans_ = false;
   // The objective rows (OZ) must be rebuilt (new level, soft states changed); MT must be rebuilt from OZ.
   bool obj_dirty_ = true, mt_dirty_ = true;
+  // a_.res holds the objective rows' residuals at the current y (the multiplier check computed them; a move
+  // of y clears it): the next EQP does not recompute them.
+  bool res_current_ = false;
+  // The current level's rows that are not selection rows: of E, of C.
+  Index dense_eq_ = 0, dense_in_ = 0;
   // The last EQP eliminated the fixed variables (eqp_eliminated): its objective, qr_m and multipliers are
   // in N coordinates over elim_p_ free directions, with the first elim_members_ working-set members fixed.
   bool eliminated_ = false, eliminated_in_level_ = false;
@@ -334,6 +339,7 @@ bool ActiveSetLevels::soft_from_values() {
 }
 
 void ActiveSetLevels::apply_step(double t) {
+  res_current_ = false;
   w_.y.noalias() += t * a_.d;
   const Index rows = ib_ + mi_;
   if (rows > 0) a_.Cy.head(rows).noalias() += t * a_.Cd.head(rows);
@@ -653,6 +659,10 @@ void ActiveSetLevels::begin_level(int k) {
   a_.gt_count = 0;
   a_.qr_w.reset(r);
   obj_dirty_ = mt_dirty_ = true;
+  res_current_ = false;
+  dense_eq_ = dense_in_ = 0;
+  for (Index i = eb_; i < eb_ + me_; ++i) dense_eq_ += a_.E_unit[at(i)] == -1;
+  for (Index i = ib_; i < ib_ + mi_; ++i) dense_in_ += a_.C_unit[at(i)] == -1;
   // Values of this level's rows (apply_step only keeps the rows of the levels solved so far current).
   if (mi_ > 0) c_times(ib_, mi_, w_.y, a_.Cy);
   if (z_identity_) {  // rows times the identity
@@ -739,7 +749,7 @@ void ActiveSetLevels::eqp() {
     build_objective();
     obj_dirty_ = false;
     mt_dirty_ = true;
-  } else {
+  } else if (!res_current_) {
     refresh_residuals();
   }
   const Index rp = r - nw;
@@ -867,6 +877,16 @@ bool ActiveSetLevels::eqp_eliminated() {
   // objective row. Off (false) with damping, no member, or a member set near dependence.
   const Index r = a_.r, nw = static_cast<Index>(a_.ws.size()), ny = n_ - r;
   if (!a_.y_valid || lambda_ > 0.0 || nw == 0 || nw > r) return false;
+  const Index p = r - nw, nf = n_ - nw;  // each member fixing a variable of its own: nf - ny = p
+  bool any_soft = false;
+  for (Index i = 0; i < mi_ && !any_soft; ++i) any_soft = a_.soft[at(ib_ + i)] != 0;
+  // Worth it when the working set's QR has many members to factorize (the first EQP of a level) or the
+  // objective rows are selection rows; not to add one member to a dense objective (the incremental QR then
+  // costs one reflection per objective row, elimination a product of every dense row with N).
+  const Index dense = dense_eq_ + (any_soft ? dense_in_ : 0);  // the objective rows not selection rows
+  const Index mo = me_ + (any_soft ? mi_ : 0);
+  const Index pending = eliminated_in_level_ ? 1 : nw - a_.qr_w.size();
+  if (dense * n_ * p + nf * ny * (ny + p) > pending * r * (nw + mo)) return false;
   Index fixed = 0;
   bool ok = true;
   for (; fixed < nw; ++fixed) {
@@ -877,26 +897,14 @@ bool ActiveSetLevels::eqp_eliminated() {
     a_.fixed_var[at(j)] = 1;
     a_.ws_var[at(fixed)] = j;
   }
-  Index nf = 0;
   if (ok) {
+    Index free = 0;
     for (Index v = 0; v < n_; ++v) {
-      if (!a_.fixed_var[at(v)]) a_.free_var[at(nf++)] = v;
+      if (!a_.fixed_var[at(v)]) a_.free_var[at(free++)] = v;
     }
   }
   for (Index i = 0; i < fixed; ++i) a_.fixed_var[at(a_.ws_var[at(i)])] = 0;
   if (!ok) return false;
-  const Index p = r - nw;  // = nf - ny
-  bool any_soft = false;
-  for (Index i = 0; i < mi_ && !any_soft; ++i) any_soft = a_.soft[at(ib_ + i)] != 0;
-  // Worth it when the working set's QR has many members to factorize (the first EQP of a level) or the
-  // objective rows are selection rows; not to add one member to a dense objective (the incremental QR then
-  // costs one reflection per objective row, elimination a product of every dense row with N).
-  Index dense = 0;  // the objective rows that are not selection rows
-  for (Index i = eb_; i < eb_ + me_; ++i) dense += a_.E_unit[at(i)] == -1;
-  for (Index i = ib_; i < ib_ + mi_ && any_soft; ++i) dense += a_.C_unit[at(i)] == -1;
-  const Index mo = me_ + (any_soft ? mi_ : 0);
-  const Index pending = eliminated_in_level_ ? 1 : nw - a_.qr_w.size();
-  if (dense * n_ * p + nf * ny * (ny + p) > pending * r * (nw + mo)) return false;
   if (ny > 0) {
     auto M = a_.qr_y.matrix(nf, ny);
     for (Index i = 0; i < nf; ++i) M.row(i) = a_.Y.row(a_.free_var[at(i)]).head(ny);
@@ -970,6 +978,7 @@ bool ActiveSetLevels::eqp_eliminated() {
     ++mo_;
   }
   obj_dirty_ = mt_dirty_ = true;  // OZ holds N coordinates: the general EQP rebuilds it
+  res_current_ = false;
   auto u = a_.u.head(p);
   if (p > 0 && mo_ > 0) {
     a_.qr_m.matrix(p, mo_) = a_.OZ.topLeftCorner(mo_, p).transpose();
@@ -1054,10 +1063,10 @@ double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, I
   double t = 1.0;
   kind = 0;
   // Overflow-safe norms: on extreme inputs a plain norm is inf and every direction test would pass.
-  const double dn = a_.d.blueNorm();
+  const double dn = linalg::column_norm(a_.d.data(), n_);
   // A step at rounding level is no motion: nothing can block it (otherwise a constraint dependent on the
   // working set would be added, dropped as dependent and added again).
-  if (dn <= kNoMotion * (1.0 + w_.y.blueNorm())) return t;
+  if (dn <= kNoMotion * (1.0 + linalg::column_norm(w_.y.data(), n_))) return t;
   // |c . d| negligible against |c| |d| (never when that product overflows).
   auto negligible = [dn](double cd, double c_norm) {
     const double thr = kDirTol * c_norm * dn;
@@ -1118,22 +1127,20 @@ bool ActiveSetLevels::multipliers_ok(Index& worst) {
   worst = -1;
   checked_members_ = 0;
   if (nw == 0) return true;
-  auto resid = a_.tmp.head(mo_);
-  for (Index i = 0; i < mo_; ++i) {
-    const Index row = a_.obj_rows[static_cast<std::size_t>(i)];
-    const double v = row >= 0 ? row_dot(w_.E, a_.E_unit[at(row)], row, w_.y) : a_.Cy[~row];
-    resid[i] = v - a_.obj_target[i];
-  }
-  auto grad = a_.grad.head(r);
-  times(grad, a_.OZ.topLeftCorner(mo_, r).transpose(), resid);
+  refresh_residuals();
+  res_current_ = true;
+  // g = O^T res: minus the gradient O^T (O y - target) of the level's objective (and of the damping), and
+  // so mu minus the multipliers.
+  auto g = a_.grad.head(r);
+  times(g, a_.OZ.topLeftCorner(mo_, r).transpose(), a_.res.head(mo_));
   if (lambda_ > 0.0) {
     a_.hat.head(n_) = w_.y - a_.y0;
-    grad.noalias() += (lambda_ * lambda_) * (a_.Z.leftCols(r).transpose() * a_.hat.head(n_));
+    g.noalias() -= (lambda_ * lambda_) * (a_.Z.leftCols(r).transpose() * a_.hat.head(n_));
   }
-  const double gnorm = grad.norm();
-  a_.qr_w.apply_qt(grad);
+  const double gnorm = g.norm();
+  a_.qr_w.apply_qt(g);
   auto mu = a_.mu.head(nw);
-  mu = grad.head(nw);
+  mu = g.head(nw);
   a_.qr_w.solve_r(mu);
   const double tol = s_.feasibility_tol * (1.0 + gnorm);
   double best = tol;
@@ -1144,7 +1151,7 @@ bool ActiveSetLevels::multipliers_ok(Index& worst) {
       record_member(i, true);
       continue;
     }
-    const double wrong = a_.ws_side[static_cast<std::size_t>(i)] * mu[i] * a_.gt_norm[i];
+    const double wrong = -a_.ws_side[static_cast<std::size_t>(i)] * mu[i] * a_.gt_norm[i];
     record_member(i, wrong < -tol);
     if (wrong > best) {
       best = wrong;
@@ -1183,6 +1190,7 @@ bool ActiveSetLevels::kkt_at_trial() {
   Index worst = -1;
   const bool ok = hard_feasible() && soft_consistent() && multipliers_ok(worst);
   if (!ok) {
+    res_current_ = false;
     w_.y = a_.y0;
     const Index rows = ib_ + mi_;
     if (rows > 0) c_times(0, rows, w_.y, a_.Cy);

@@ -99,7 +99,7 @@ bool WorkingSetQr::append(const Eigen::Ref<const Eigen::VectorXd>& c, double tol
   double* x = qr_.col(k_).data();
   qr_.col(k_).head(rows_) = c.head(rows_);
   for (Index j = 0; j < k_; ++j) reflect(j, x);
-  if (qr_.col(k_).segment(k_, rows_ - k_).blueNorm() <= tol) return false;
+  if (linalg::column_norm(x + k_, rows_ - k_) <= tol) return false;
   make_reflector(k_);
   ++k_;
   return true;
