@@ -302,3 +302,48 @@ def test_member_with_zero_multiplier_stays_free_for_the_levels_below() -> None:
             x = h.solve()
             ours = np.array([level_value(L, x) for L in levels])
             np.testing.assert_allclose(ours, ref.values, rtol=TOL, atol=TOL, err_msg=f"seed {seed}")
+
+
+def test_dense_level_under_a_frozen_selection_row_matches_reference() -> None:
+    # The soak's shape (GIRONA500: 8 velocities): level 0 keeps variables 4-7 in boxes (selection
+    # inequalities), level 1 selects variable 3 (the yaw: the null space becomes a signed selection of the
+    # other 7), level 2 asks 6 dense rows for a far target (best effort, pressed into the velocity bounds and
+    # level 0's rows: each working-set member fixes one coordinate of that selection, the EQP is a least squares
+    # over the free coordinates' columns), level 3 a posture of variables 4-7. Cycles with moving targets and
+    # limit rows, warm-started from the previous cycle (pending members, exchanges), against the reference.
+    n = 8
+    lb, ub = -np.array([0.5, 0.5, 0.3, 0.3, 0.3, 0.3, 0.3, 0.6]), np.array([0.5, 0.5, 0.3, 0.3, 0.3, 0.3, 0.3, 0.6])
+    no_eq, no_in = (np.zeros((0, n)), np.zeros(0)), (np.zeros((0, n)), np.zeros(0), np.zeros(0))
+    pressed = 0
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        C = np.eye(n)[4:] * rng.choice([-1.0, 1.0], 4)[:, None] * rng.uniform(0.5, 2.0, 4)[:, None]
+        E2 = rng.standard_normal((6, n))
+        levels = [
+            Level(*no_eq, C, -0.2 * np.ones(4), 0.2 * np.ones(4)),
+            Level(np.eye(n)[3:4] * rng.uniform(0.5, 2.0), rng.uniform(-0.2, 0.2, 1), *no_in),
+            Level(E2, np.zeros(6), *no_in),
+            Level(np.eye(n)[4:], rng.uniform(-0.1, 0.1, 4), *no_in),
+        ]
+        h = aq.HQP(n, backend="active_set", lower=lb, upper=ub)
+        limits = aq.Inequality(levels[0].C, levels[0].lower, levels[0].upper)
+        ee = aq.Equality(E2, levels[2].f)
+        h.add_level([limits])
+        h.add_level([aq.Equality(levels[1].E, levels[1].f)])
+        h.add_level([ee])
+        h.add_level([aq.Equality(levels[3].E, levels[3].f)])
+        direction = rng.standard_normal(6)
+        for cycle in range(8):
+            levels[2].f = (2.0 + np.sin(0.7 * cycle)) * direction + 0.5 * np.cos(cycle + np.arange(6))
+            ee.update(b=levels[2].f)
+            shift = 0.15 * np.sin(0.9 * cycle + np.arange(4))
+            levels[0].lower, levels[0].upper = -0.2 + shift, 0.2 + shift
+            limits.update(lower=levels[0].lower, upper=levels[0].upper)
+            x = h.solve()
+            err = f"seed {seed} cycle {cycle}"
+            assert h.results.status == "solved", err
+            ref = lexicographic(n, levels, lb, ub)
+            ours = np.array([level_value(L, x) for L in levels])
+            np.testing.assert_allclose(ours, ref.values, rtol=TOL, atol=TOL, err_msg=err)
+            pressed += int(np.sum(h.results.bound_active != 0) + np.sum(h.results.active != 0) >= 2)
+    assert pressed >= 200, pressed

@@ -101,8 +101,10 @@ class ActiveSetLevels {
   bool tight(Index pos) const;
   void eqp();
   bool eqp_eliminated();
+  bool eqp_selection();
   void least_squares_free(Index rp);
   bool multipliers_eliminated(Index& worst);
+  bool multipliers_selection(Index& worst);
   void sync_ws();
   bool drop_pending();
   void build_objective();
@@ -150,11 +152,14 @@ class ActiveSetLevels {
   // a_.res holds the objective rows' residuals at the current y (the multiplier check computed them; a move
   // of y clears it): the next EQP does not recompute them.
   bool res_current_ = false;
-  // The current level's rows that are not selection rows: of E, of C.
-  Index dense_eq_ = 0, dense_in_ = 0;
+  // The current level's rows that are not selection rows: of E, of C (-1: not counted yet).
+  Index dense_eq_ = -1, dense_in_ = -1;
   // The last EQP eliminated the fixed variables (eqp_eliminated): its objective, qr_m and multipliers are
   // in N coordinates over elim_p_ free directions, with the first elim_members_ working-set members fixed.
   bool eliminated_ = false, eliminated_in_level_ = false;
+  // The last EQP was eqp_selection's (an eliminated EQP with N the free columns of Z; its multipliers are
+  // multipliers_selection's).
+  bool selection_eqp_ = false;
   Index elim_members_ = 0, elim_p_ = 0;
   // The last multiplier check, at the level's optimum (undamped), found strict_members_ of the first
   // checked_members_ working-set members strict (ws_strict): a multiplier of the right sign beyond the
@@ -654,15 +659,13 @@ void ActiveSetLevels::begin_level(int k) {
   const Index r = a_.r;
   a_.y0 = w_.y;
   objective_qr_reusable_ = selection_step_ = line_step_ = line_spans_ = false;
-  eliminated_ = eliminated_in_level_ = false;
+  eliminated_ = eliminated_in_level_ = selection_eqp_ = false;
   checked_members_ = strict_members_ = 0;
   a_.gt_count = 0;
   a_.qr_w.reset(r);
   obj_dirty_ = mt_dirty_ = true;
   res_current_ = false;
-  dense_eq_ = dense_in_ = 0;
-  for (Index i = eb_; i < eb_ + me_; ++i) dense_eq_ += a_.E_unit[at(i)] == -1;
-  for (Index i = ib_; i < ib_ + mi_; ++i) dense_in_ += a_.C_unit[at(i)] == -1;
+  dense_eq_ = dense_in_ = -1;
   // Values of this level's rows (apply_step only keeps the rows of the levels solved so far current).
   if (mi_ > 0) c_times(ib_, mi_, w_.y, a_.Cy);
   if (z_identity_) {  // rows times the identity
@@ -727,9 +730,9 @@ void ActiveSetLevels::refresh_residuals() {
 void ActiveSetLevels::eqp() {
   // Equality-constrained least squares from the current y: the working-set constraints pinned at their
   // bounds, the objective rows in least squares; y + d is the minimiser.
-  eliminated_ = objective_spans_ = false;
+  eliminated_ = objective_spans_ = selection_eqp_ = false;
   checked_members_ = 0;
-  if (eqp_eliminated()) return;
+  if (eqp_selection() || eqp_eliminated()) return;
   sync_ws();
   const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
   const auto Z = a_.Z.leftCols(r);
@@ -883,6 +886,11 @@ bool ActiveSetLevels::eqp_eliminated() {
   // Worth it when the working set's QR has many members to factorize (the first EQP of a level) or the
   // objective rows are selection rows; not to add one member to a dense objective (the incremental QR then
   // costs one reflection per objective row, elimination a product of every dense row with N).
+  if (dense_eq_ < 0) {
+    dense_eq_ = dense_in_ = 0;
+    for (Index i = eb_; i < eb_ + me_; ++i) dense_eq_ += a_.E_unit[at(i)] == -1;
+    for (Index i = ib_; i < ib_ + mi_; ++i) dense_in_ += a_.C_unit[at(i)] == -1;
+  }
   const Index dense = dense_eq_ + (any_soft ? dense_in_ : 0);  // the objective rows not selection rows
   const Index mo = me_ + (any_soft ? mi_ : 0);
   const Index pending = eliminated_in_level_ ? 1 : nw - a_.qr_w.size();
@@ -1000,6 +1008,112 @@ bool ActiveSetLevels::eqp_eliminated() {
   elim_members_ = nw;
   elim_p_ = p;
   return true;
+}
+
+bool ActiveSetLevels::eqp_selection() {
+  // The EQP on a signed-selection Z other than the identity (a level above froze selection rows: the vehicle
+  // yaw), with the level's equality rows as the objective and every working-set member a variable bound or
+  // a selection row on a variable that a column of Z moves. Each member then fixes one coordinate of u
+  // (y + Z u) and the least squares is over the columns of E_k Z of the free coordinates: no factorization of
+  // the working set (the general path) or of the frozen rows' free part (eqp_eliminated). The state left is
+  // an eliminated EQP's with N the free columns of Z, which finish_level's null-space update reads.
+  const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
+  if (z_identity_ || !z_selection_ || lambda_ > 0.0 || mi_ > 0 || me_ == 0 || nw == 0 || nw > r) return false;
+  Index fixed = 0;
+  bool ok = true;
+  for (; fixed < nw; ++fixed) {
+    const Index id = a_.ws[at(fixed)];
+    const Index j = id < n_ ? id : a_.C_unit[at(id - n_)];
+    ok = j >= 0 && a_.z_col[at(j)] >= 0 && !a_.fixed_var[at(j)];
+    if (!ok) break;
+    a_.fixed_var[at(j)] = 1;
+    a_.ws_var[at(fixed)] = j;
+  }
+  Index p = 0;  // the free coordinates, in a_.coords
+  if (ok) {
+    for (Index c = 0; c < r; ++c) {
+      if (!a_.fixed_var[at(a_.z_unit[at(c)])]) a_.coords[at(p++)] = c;
+    }
+  }
+  for (Index i = 0; i < fixed; ++i) a_.fixed_var[at(a_.ws_var[at(i)])] = 0;
+  if (!ok) return false;
+  // The fixed coordinates to their members' bounds (a member at its bound to the tolerance does not move).
+  auto u = a_.dy.head(r);
+  u.setZero();
+  for (Index i = 0; i < nw; ++i) {
+    const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)], c = a_.z_col[at(j)];
+    const double b = bound(id, a_.ws_side[at(i)]), gap = b - value(id);
+    if (std::abs(gap) <= feas_tol(b)) continue;
+    u[c] = gap / ((id < n_ ? 1.0 : w_.C(id - n_, j)) * a_.Z(j, c));
+  }
+  // The objective in the free coordinates: (the free columns of E_k Z)^T into qr_m, g = the residuals after
+  // the fixed coordinates' move (a multiplier check at this point left the residuals current).
+  mo_ = me_;
+  auto MT = a_.qr_m.matrix(p, mo_);
+  for (Index i = 0; i < me_; ++i) {
+    const Index row = eb_ + i;
+    a_.obj_target[i] = w_.f[row];
+    if (!res_current_) a_.res[i] = w_.f[row] - row_dot(w_.E, a_.E_unit[at(row)], row, w_.y);
+    a_.obj_norm[i] = w_.E_norm[row];
+    a_.obj_rows[at(i)] = row;
+    double g = a_.res[i];
+    for (Index k = 0; k < nw; ++k) {
+      const Index c = a_.z_col[at(a_.ws_var[at(k)])];
+      g -= a_.EZ(i, c) * u[c];
+    }
+    a_.g[i] = g;
+    for (Index q = 0; q < p; ++q) MT(q, i) = a_.EZ(i, a_.coords[at(q)]);
+  }
+  auto N = a_.N.leftCols(p);
+  N.setZero();
+  for (Index q = 0; q < p; ++q) {
+    const Index c = a_.coords[at(q)], j = a_.z_unit[at(c)];
+    N(j, q) = a_.Z(j, c);
+  }
+  if (p > 0) {
+    least_squares_free(p);
+    for (Index q = 0; q < p; ++q) u[a_.coords[at(q)]] = a_.u[q];
+  }
+  objective_qr_reusable_ = true;
+  z_times(a_.d, u);
+  if (ib_ > 0) c_times(0, ib_, a_.d, a_.Cd);
+  obj_dirty_ = mt_dirty_ = true;  // the general EQP rebuilds the objective rows (OZ)
+  res_current_ = false;
+  eliminated_ = eliminated_in_level_ = selection_eqp_ = true;
+  elim_members_ = nw;
+  elim_p_ = p;
+  return true;
+}
+
+bool ActiveSetLevels::multipliers_selection(Index& worst) {
+  // Stationarity in Z coordinates after eqp_selection: the gradient (E_k Z)^T (E_k y - f) vanishes on the
+  // free coordinates (the least squares' minimiser) and is mu_i a_i on member i's coordinate c, its row in Z
+  // coordinates being a_i e_c (a_i = its coefficient times Z(j, c)).
+  const Index r = a_.r, nw = elim_members_;
+  refresh_residuals();
+  res_current_ = true;
+  auto g = a_.grad.head(r);  // minus the gradient
+  times(g, a_.EZ.topLeftCorner(me_, r).transpose(), a_.res.head(me_));
+  const double tol = s_.feasibility_tol * (1.0 + g.norm());
+  double best = tol;
+  worst = -1;
+  strict_members_ = 0;
+  for (Index i = 0; i < nw; ++i) {
+    const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)], c = a_.z_col[at(j)];
+    if (lower(id) == upper(id)) {
+      record_member(i, true);
+      continue;
+    }
+    const double a = (id < n_ ? 1.0 : w_.C(id - n_, j)) * a_.Z(j, c);
+    const double wrong = -a_.ws_side[at(i)] * (g[c] / a) * std::abs(a);
+    record_member(i, wrong < -tol);
+    if (wrong > best) {
+      best = wrong;
+      worst = i;
+    }
+  }
+  checked_members_ = worst < 0 ? nw : 0;  // selection EQPs are undamped
+  return worst < 0;
 }
 
 bool ActiveSetLevels::multipliers_eliminated(Index& worst) {
@@ -1122,6 +1236,7 @@ double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, I
 bool ActiveSetLevels::multipliers_ok(Index& worst) {
   // Stationarity in Z coordinates: grad = G^T mu with G the working-set rows. An upper-bound member needs
   // mu <= 0 and a lower-bound member mu >= 0; the most violated one leaves the working set.
+  if (selection_eqp_) return multipliers_selection(worst);
   if (eliminated_) return multipliers_eliminated(worst);
   const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
   worst = -1;
