@@ -170,6 +170,30 @@ class ActiveSetLevels {
     a_.ws_strict[static_cast<std::size_t>(pos)] = strict;
     strict_members_ += strict;
   }
+  // The multiplier check's verdict on the first nw working-set members, wrong_of(i) being member i's
+  // multiplier times its side and row norm with the sign that makes it positive when wrong: the most wrong
+  // one beyond tol in worst (-1: none), each one's strictness recorded (an equality is strict whatever its
+  // sign). True when no member is wrong.
+  template <class WrongOf>
+  bool judge_members(Index nw, double tol, Index& worst, const WrongOf& wrong_of) {
+    double best = tol;
+    worst = -1;
+    strict_members_ = 0;
+    for (Index i = 0; i < nw; ++i) {
+      const Index id = a_.ws[static_cast<std::size_t>(i)];
+      if (lower(id) == upper(id)) {
+        record_member(i, true);
+        continue;
+      }
+      const double wrong = wrong_of(i);
+      record_member(i, wrong < -tol);
+      if (wrong > best) {
+        best = wrong;
+        worst = i;
+      }
+    }
+    return worst < 0;
+  }
 };
 
 bool ActiveSetLevels::usable(Index id, int side) const {
@@ -1094,26 +1118,13 @@ bool ActiveSetLevels::multipliers_selection(Index& worst) {
   res_current_ = true;
   auto g = a_.grad.head(r);  // minus the gradient
   times(g, a_.EZ.topLeftCorner(me_, r).transpose(), a_.res.head(me_));
-  const double tol = s_.feasibility_tol * (1.0 + g.norm());
-  double best = tol;
-  worst = -1;
-  strict_members_ = 0;
-  for (Index i = 0; i < nw; ++i) {
+  const bool ok = judge_members(nw, s_.feasibility_tol * (1.0 + g.norm()), worst, [&](Index i) {
     const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)], c = a_.z_col[at(j)];
-    if (lower(id) == upper(id)) {
-      record_member(i, true);
-      continue;
-    }
     const double a = (id < n_ ? 1.0 : w_.C(id - n_, j)) * a_.Z(j, c);
-    const double wrong = -a_.ws_side[at(i)] * (g[c] / a) * std::abs(a);
-    record_member(i, wrong < -tol);
-    if (wrong > best) {
-      best = wrong;
-      worst = i;
-    }
-  }
-  checked_members_ = worst < 0 ? nw : 0;  // selection EQPs are undamped
-  return worst < 0;
+    return -a_.ws_side[at(i)] * (g[c] / a) * std::abs(a);
+  });
+  checked_members_ = ok ? nw : 0;  // selection EQPs are undamped
+  return ok;
 }
 
 bool ActiveSetLevels::multipliers_eliminated(Index& worst) {
@@ -1149,28 +1160,15 @@ bool ActiveSetLevels::multipliers_eliminated(Index& worst) {
     a_.qr_y.solve_r(nu_p);
     for (Index i = 0; i < ny; ++i) nu[a_.qr_y.perm(i)] = nu_p[i];
   }
-  worst = -1;
-  const double tol = s_.feasibility_tol * (1.0 + gnorm);
-  double best = tol;
-  strict_members_ = 0;
-  for (Index i = 0; i < nw; ++i) {
+  const bool ok = judge_members(nw, s_.feasibility_tol * (1.0 + gnorm), worst, [&](Index i) {
     const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)];
-    if (lower(id) == upper(id)) {
-      record_member(i, true);
-      continue;
-    }
     const double c = id < n_ ? 1.0 : w_.C(id - n_, j);
     const double mu = (gy[j] - (ny > 0 ? a_.Y.row(j).head(ny).dot(nu) : 0.0)) / c;
     const double zj = std::sqrt(std::max(0.0, 1.0 - (ny > 0 ? a_.Y.row(j).head(ny).squaredNorm() : 0.0)));
-    const double wrong = a_.ws_side[at(i)] * mu * std::abs(c) * zj;
-    record_member(i, wrong < -tol);
-    if (wrong > best) {
-      best = wrong;
-      worst = i;
-    }
-  }
-  checked_members_ = worst < 0 ? nw : 0;  // eliminated EQPs are undamped
-  return worst < 0;
+    return a_.ws_side[at(i)] * mu * std::abs(c) * zj;
+  });
+  checked_members_ = ok ? nw : 0;  // eliminated EQPs are undamped
+  return ok;
 }
 
 double ActiveSetLevels::ratio_test(int& kind, Index& which, std::int8_t& side, Index skip_soft) const {
@@ -1257,26 +1255,13 @@ bool ActiveSetLevels::multipliers_ok(Index& worst) {
   auto mu = a_.mu.head(nw);
   mu = g.head(nw);
   a_.qr_w.solve_r(mu);
-  const double tol = s_.feasibility_tol * (1.0 + gnorm);
-  double best = tol;
-  strict_members_ = 0;
-  for (Index i = 0; i < nw; ++i) {
-    const Index id = a_.ws[static_cast<std::size_t>(i)];
-    if (lower(id) == upper(id)) {
-      record_member(i, true);
-      continue;
-    }
-    const double wrong = -a_.ws_side[static_cast<std::size_t>(i)] * mu[i] * a_.gt_norm[i];
-    record_member(i, wrong < -tol);
-    if (wrong > best) {
-      best = wrong;
-      worst = i;
-    }
-  }
+  const bool ok = judge_members(nw, s_.feasibility_tol * (1.0 + gnorm), worst, [&](Index i) {
+    return -a_.ws_side[static_cast<std::size_t>(i)] * mu[i] * a_.gt_norm[i];
+  });
   // Damped, the level's rows are frozen at a point that does not minimise its own objective: the
   // multipliers then say nothing about the levels below.
-  checked_members_ = worst < 0 && lambda_ == 0.0 ? nw : 0;
-  return worst < 0;
+  checked_members_ = ok && lambda_ == 0.0 ? nw : 0;
+  return ok;
 }
 
 bool ActiveSetLevels::hard_feasible() const {
