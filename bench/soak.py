@@ -28,7 +28,8 @@ commands must equal the controller's bit for bit: a determinism check). Per step
 1 + REPLICAS C++ solve times is that problem's solve time with the machine's interruptions filtered out
 (a stop of the VM or the OS hits one call in ~50 here, all three in ~1e5), and its distribution over the
 run is the solver's timing distribution: iterations, active-set changes and cache state, not the host. Both
-that and the unfiltered distributions are reported against the 3 x median target.
+that and the unfiltered distributions are reported against the 3 x median target, and the lockstep-min tail
+is split by iteration count (each count's steps, its own p99 and its share of the slowest 0.1 %).
 
     python bench/soak.py --steps 1000000 --json out/soak.json
 """
@@ -325,6 +326,22 @@ def run(steps: int, warmup: int = 2000) -> dict:
             },
             "solver_cpp_lockstep_min_median_us_by_iterations": {
                 int(i): float(np.median(lockstep_solver_ns[iterations == i]) / 1e3) for i in np.unique(iterations)
+            },
+            # What the lockstep-min p99.9 is made of: each iteration count's share of the steps, its own p99
+            # (the machine's spread on that class) and its steps among the slowest 0.1 %.
+            "steps_by_iterations": {int(i): int((iterations == i).sum()) for i in np.unique(iterations)},
+            "solver_cpp_lockstep_min_p99_us_by_iterations": {
+                int(i): float(np.percentile(lockstep_solver_ns[iterations == i], 99) / 1e3)
+                for i in np.unique(iterations)
+            },
+            "solver_cpp_lockstep_min_top_0_1_percent_by_iterations": {
+                int(i): int(c)
+                for i, c in zip(
+                    *np.unique(
+                        iterations[lockstep_solver_ns >= np.percentile(lockstep_solver_ns, 99.9)], return_counts=True
+                    ),
+                    strict=True,
+                )
             },
         },
         "gc_collections": int(gc_steps.sum()),
