@@ -74,6 +74,10 @@ class ActiveSetLevels {
   double upper(Index id) const { return id < n_ ? w_.ub[id] : w_.up[id - n_]; }
   double norm(Index id) const { return id < n_ ? 1.0 : w_.C_norm[id - n_]; }
   double bound(Index id, int side) const { return side > 0 ? upper(id) : lower(id); }
+  // The variable j a hard id acts on alone (its own for a bound, the unit column of a selection row; -1 for
+  // a dense row, -2 for a zero row) and its coefficient there: the id's value is coef(id, j) y_j.
+  Index unit_var(Index id) const { return id < n_ ? id : a_.C_unit[static_cast<std::size_t>(id - n_)]; }
+  double coef(Index id, Index j) const { return id < n_ ? 1.0 : w_.C(id - n_, j); }
   double feas_tol(double b) const { return s_.feasibility_tol * (1.0 + std::abs(b)); }
   bool usable(Index id, int side) const;
 
@@ -102,6 +106,8 @@ class ActiveSetLevels {
   void eqp();
   bool eqp_eliminated();
   bool eqp_selection();
+  bool mark_member_vars(bool on_z);
+  void unmark_member_vars(Index members);
   void least_squares_free(Index rp);
   bool multipliers_eliminated(Index& worst);
   bool multipliers_selection(Index& worst);
@@ -323,7 +329,7 @@ void ActiveSetLevels::sync_ws() {
       continue;
     }
     if (i >= a_.gt_count) {
-      const Index j = id < n_ ? id : a_.C_unit[static_cast<std::size_t>(id - n_)];
+      const Index j = unit_var(id);
       if (id < n_) {
         a_.GT.col(i).head(r) = Z.row(id).transpose();
       } else if (j >= 0) {
@@ -548,7 +554,7 @@ bool ActiveSetLevels::working_set_rows_frozen(Index members) {
   bool spanned = true;
   for (Index i = 0; i < members && spanned; ++i) {
     const Index id = a_.ws[static_cast<std::size_t>(i)];
-    const Index j = id < n_ ? id : a_.C_unit[static_cast<std::size_t>(id - n_)];
+    const Index j = unit_var(id);
     spanned = j >= 0 && a_.frozen_var[static_cast<std::size_t>(j)];
   }
   for (Index i = 0; i < mo_; ++i) {
@@ -629,7 +635,7 @@ bool ActiveSetLevels::freeze_strict_on_selection(Index mf, double scale) {
   for (Index i = 0; i < checked && unit; ++i) {
     if (!a_.ws_strict[at(i)]) continue;
     const Index id = a_.ws[at(i)];
-    const Index j = id < n_ ? id : a_.C_unit[at(id - n_)];
+    const Index j = unit_var(id);
     unit = j >= 0 && (z_identity_ || a_.z_col[at(j)] >= 0);
     if (unit && !a_.frozen_var[at(j)]) {
       a_.frozen_var[at(j)] = 1;
@@ -919,24 +925,11 @@ bool ActiveSetLevels::eqp_eliminated() {
   const Index mo = me_ + (any_soft ? mi_ : 0);
   const Index pending = eliminated_in_level_ ? 1 : nw - a_.qr_w.size();
   if (dense * n_ * p + nf * ny * (ny + p) > pending * r * (nw + mo)) return false;
-  Index fixed = 0;
-  bool ok = true;
-  for (; fixed < nw; ++fixed) {
-    const Index id = a_.ws[at(fixed)];
-    const Index j = id < n_ ? id : a_.C_unit[at(id - n_)];
-    ok = j >= 0 && !a_.fixed_var[at(j)];
-    if (!ok) break;
-    a_.fixed_var[at(j)] = 1;
-    a_.ws_var[at(fixed)] = j;
+  if (!mark_member_vars(false)) return false;
+  for (Index v = 0, free = 0; v < n_; ++v) {
+    if (!a_.fixed_var[at(v)]) a_.free_var[at(free++)] = v;
   }
-  if (ok) {
-    Index free = 0;
-    for (Index v = 0; v < n_; ++v) {
-      if (!a_.fixed_var[at(v)]) a_.free_var[at(free++)] = v;
-    }
-  }
-  for (Index i = 0; i < fixed; ++i) a_.fixed_var[at(a_.ws_var[at(i)])] = 0;
-  if (!ok) return false;
+  unmark_member_vars(nw);
   if (ny > 0) {
     auto M = a_.qr_y.matrix(nf, ny);
     for (Index i = 0; i < nf; ++i) M.row(i) = a_.Y.row(a_.free_var[at(i)]).head(ny);
@@ -960,7 +953,7 @@ bool ActiveSetLevels::eqp_eliminated() {
     const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)];
     const double b = bound(id, a_.ws_side[at(i)]), gap = b - value(id);
     if (std::abs(gap) <= feas_tol(b)) continue;
-    a_.dp[j] = gap / (id < n_ ? 1.0 : w_.C(id - n_, j));
+    a_.dp[j] = gap / coef(id, j);
     moves = true;
   }
   if (moves && ny > 0) {
@@ -1034,33 +1027,42 @@ bool ActiveSetLevels::eqp_eliminated() {
   return true;
 }
 
+bool ActiveSetLevels::mark_member_vars(bool on_z) {
+  // Each working-set member's variable (unit_var) into ws_var and marked in fixed_var: true when every
+  // member acts on a variable alone, no two on the same one and (on_z) each on a variable of the signed
+  // selection Z. Otherwise false, the marks cleared.
+  const Index nw = static_cast<Index>(a_.ws.size());
+  for (Index i = 0; i < nw; ++i) {
+    const Index j = unit_var(a_.ws[at(i)]);
+    if (j < 0 || (on_z && a_.z_col[at(j)] < 0) || a_.fixed_var[at(j)]) {
+      unmark_member_vars(i);
+      return false;
+    }
+    a_.fixed_var[at(j)] = 1;
+    a_.ws_var[at(i)] = j;
+  }
+  return true;
+}
+
+void ActiveSetLevels::unmark_member_vars(Index members) {
+  for (Index i = 0; i < members; ++i) a_.fixed_var[at(a_.ws_var[at(i)])] = 0;
+}
+
 bool ActiveSetLevels::eqp_selection() {
   // The EQP on a signed-selection Z other than the identity (a level above froze selection rows: the vehicle
   // yaw), with the level's equality rows as the objective and every working-set member a variable bound or
   // a selection row on a variable that a column of Z moves. Each member then fixes one coordinate of u
   // (y + Z u) and the least squares is over the columns of E_k Z of the free coordinates: no factorization of
   // the working set (the general path) or of the frozen rows' free part (eqp_eliminated). The state left is
-  // an eliminated EQP's with N the free columns of Z, which finish_level's null-space update reads.
+  // an eliminated EQP's, N (the free columns of Z, in coords) left for finish_level's null-space update.
   const Index r = a_.r, nw = static_cast<Index>(a_.ws.size());
   if (z_identity_ || !z_selection_ || lambda_ > 0.0 || mi_ > 0 || me_ == 0 || nw == 0 || nw > r) return false;
-  Index fixed = 0;
-  bool ok = true;
-  for (; fixed < nw; ++fixed) {
-    const Index id = a_.ws[at(fixed)];
-    const Index j = id < n_ ? id : a_.C_unit[at(id - n_)];
-    ok = j >= 0 && a_.z_col[at(j)] >= 0 && !a_.fixed_var[at(j)];
-    if (!ok) break;
-    a_.fixed_var[at(j)] = 1;
-    a_.ws_var[at(fixed)] = j;
-  }
+  if (!mark_member_vars(true)) return false;
   Index p = 0;  // the free coordinates, in a_.coords
-  if (ok) {
-    for (Index c = 0; c < r; ++c) {
-      if (!a_.fixed_var[at(a_.z_unit[at(c)])]) a_.coords[at(p++)] = c;
-    }
+  for (Index c = 0; c < r; ++c) {
+    if (!a_.fixed_var[at(a_.z_unit[at(c)])]) a_.coords[at(p++)] = c;
   }
-  for (Index i = 0; i < fixed; ++i) a_.fixed_var[at(a_.ws_var[at(i)])] = 0;
-  if (!ok) return false;
+  unmark_member_vars(nw);
   // The fixed coordinates to their members' bounds (a member at its bound to the tolerance does not move).
   auto u = a_.dy.head(r);
   u.setZero();
@@ -1068,7 +1070,7 @@ bool ActiveSetLevels::eqp_selection() {
     const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)], c = a_.z_col[at(j)];
     const double b = bound(id, a_.ws_side[at(i)]), gap = b - value(id);
     if (std::abs(gap) <= feas_tol(b)) continue;
-    u[c] = gap / ((id < n_ ? 1.0 : w_.C(id - n_, j)) * a_.Z(j, c));
+    u[c] = gap / (coef(id, j) * a_.Z(j, c));
   }
   // The objective in the free coordinates: (the free columns of E_k Z)^T into qr_m, g = the residuals after
   // the fixed coordinates' move (a multiplier check at this point left the residuals current).
@@ -1087,12 +1089,6 @@ bool ActiveSetLevels::eqp_selection() {
     }
     a_.g[i] = g;
     for (Index q = 0; q < p; ++q) MT(q, i) = a_.EZ(i, a_.coords[at(q)]);
-  }
-  auto N = a_.N.leftCols(p);
-  N.setZero();
-  for (Index q = 0; q < p; ++q) {
-    const Index c = a_.coords[at(q)], j = a_.z_unit[at(c)];
-    N(j, q) = a_.Z(j, c);
   }
   if (p > 0) {
     least_squares_free(p);
@@ -1120,7 +1116,7 @@ bool ActiveSetLevels::multipliers_selection(Index& worst) {
   times(g, a_.EZ.topLeftCorner(me_, r).transpose(), a_.res.head(me_));
   const bool ok = judge_members(nw, s_.feasibility_tol * (1.0 + g.norm()), worst, [&](Index i) {
     const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)], c = a_.z_col[at(j)];
-    const double a = (id < n_ ? 1.0 : w_.C(id - n_, j)) * a_.Z(j, c);
+    const double a = coef(id, j) * a_.Z(j, c);
     return -a_.ws_side[at(i)] * (g[c] / a) * std::abs(a);
   });
   checked_members_ = ok ? nw : 0;  // selection EQPs are undamped
@@ -1162,7 +1158,7 @@ bool ActiveSetLevels::multipliers_eliminated(Index& worst) {
   }
   const bool ok = judge_members(nw, s_.feasibility_tol * (1.0 + gnorm), worst, [&](Index i) {
     const Index id = a_.ws[at(i)], j = a_.ws_var[at(i)];
-    const double c = id < n_ ? 1.0 : w_.C(id - n_, j);
+    const double c = coef(id, j);
     const double mu = (gy[j] - (ny > 0 ? a_.Y.row(j).head(ny).dot(nu) : 0.0)) / c;
     const double zj = std::sqrt(std::max(0.0, 1.0 - (ny > 0 ? a_.Y.row(j).head(ny).squaredNorm() : 0.0)));
     return a_.ws_side[at(i)] * mu * std::abs(c) * zj;
@@ -1616,6 +1612,13 @@ void ActiveSetLevels::finish_level(int k) {
       }
       auto B = a_.GT.topLeftCorner(p, r_new);
       a_.qr_m.complement_basis(B);
+      if (selection_eqp_) {  // N: the free columns of Z (a_.coords), formed only here
+        a_.N.leftCols(p).setZero();
+        for (Index q = 0; q < p; ++q) {
+          const Index c = a_.coords[at(q)], j = a_.z_unit[at(c)];
+          a_.N(j, q) = a_.Z(j, c);
+        }
+      }
       times(a_.Znew.leftCols(r_new), a_.N.leftCols(p), B);
       a_.Z.swap(a_.Znew);
       a_.r = r_new;
