@@ -1,5 +1,5 @@
-// Damped least squares, projectors, manipulability and the Householder QR of the linalg layer, against
-// definitions computed independently here (normal equations, determinants, explicit products).
+// Damped least squares, projectors, manipulability and the Householder and Givens QRs of the linalg layer,
+// against definitions computed independently here (normal equations, determinants, explicit products).
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/QR>
@@ -7,6 +7,7 @@
 
 #include "aeroqp/errors.hpp"
 #include "aeroqp/linalg/dls.hpp"
+#include "aeroqp/linalg/givens_qr.hpp"
 #include "aeroqp/linalg/householder_qr.hpp"
 #include "aeroqp/linalg/manipulability.hpp"
 #include "alloc_counter.hpp"
@@ -185,6 +186,90 @@ void test_qr() {
   }
 }
 
+// The least squares over the columns held, against the normal equations of those columns of A.
+void check_givens_solve(const GivensQr& qr, const MatrixXd& A, const VectorXd& g) {
+  MatrixXd M(A.rows(), qr.size());
+  for (Eigen::Index k = 0; k < qr.size(); ++k) M.col(k) = A.col(qr.id(k));
+  const VectorXd expected = (M.transpose() * M).llt().solve(M.transpose() * g);
+  VectorXd x(qr.size());
+  qr.solve(g.data(), x.data());
+  CHECK((x - expected).norm() <= 1e-10 * (1.0 + expected.norm()));
+}
+
+void test_givens_qr() {
+  for (int trial = 0; trial < 40; ++trial) {
+    const int m = 2 + trial % 7, n = m + 2;
+    const MatrixXd A = random_matrix(m, n);
+    const VectorXd g = random_matrix(m, 1);
+    GivensQr qr;
+    qr.reserve(9, 11);
+    qr.reset(m);
+    const int k = std::max(1, m - 1);
+    for (int j = 0; j < k; ++j) CHECK(qr.append(A.col(j).data(), j, 1e-12));
+    CHECK(qr.size() == k);
+    check_givens_solve(qr, A, g);
+    // A column in the span of the ones held is refused; the factorization still solves.
+    const VectorXd dependent = A.col(0) - 0.5 * A.col(k - 1);
+    CHECK(!qr.append(dependent.data(), 99, 1e-9));
+    CHECK(qr.size() == k);
+    check_givens_solve(qr, A, g);
+    // Exchanges as the active set makes them: drop one column, append another, in any position.
+    for (int step = 0; step < 6; ++step) {
+      const Eigen::Index pos = (trial + step) % qr.size();
+      const Eigen::Index dropped = qr.id(pos);
+      qr.remove(pos);
+      CHECK(qr.size() == k - 1);
+      for (Eigen::Index j = pos; j + 1 < k; ++j) CHECK(qr.id(j) != dropped);
+      if (qr.size() > 0) check_givens_solve(qr, A, g);
+      Eigen::Index next = (dropped + 1 + step) % n;
+      for (bool held = true; held; next = (next + 1) % n) {
+        held = false;
+        for (Eigen::Index j = 0; j < qr.size(); ++j) held = held || qr.id(j) == next;
+        if (!held) break;
+      }
+      CHECK(qr.append(A.col(next).data(), next, 1e-12));
+      check_givens_solve(qr, A, g);
+    }
+    // Square: the exact solution; then no room for another column.
+    if (qr.size() + 1 == m) {
+      Eigen::Index extra = 0;
+      for (bool held = true; held; ++extra) {
+        held = false;
+        for (Eigen::Index j = 0; j < qr.size(); ++j) held = held || qr.id(j) == extra;
+        if (!held) break;
+      }
+      CHECK(qr.append(A.col(extra).data(), extra, 1e-12));
+      check_givens_solve(qr, A, g);
+      CHECK(!qr.append(A.col((extra + 1) % n).data(), -1, 0.0));
+    }
+  }
+  // Far from unit scale the rotations neither overflow nor underflow: the solution is the unit-scale one
+  // (Eigen's own QRs lose it there, their norms underflowing or overflowing).
+  const MatrixXd A0 = random_matrix(5, 3);
+  const VectorXd g0 = random_matrix(5, 1);
+  const VectorXd expected = (A0.transpose() * A0).llt().solve(A0.transpose() * g0);
+  for (double scale : {1e-200, 1e200}) {
+    const MatrixXd A = scale * A0;
+    const VectorXd g = scale * g0;
+    GivensQr qr;
+    qr.reserve(5, 3);
+    qr.reset(5);
+    for (int j = 0; j < 3; ++j) CHECK(qr.append(A.col(j).data(), j, 0.0));
+    VectorXd x(3);
+    qr.solve(g.data(), x.data());
+    CHECK(x.allFinite() && (x - expected).norm() <= 1e-10 * expected.norm());
+  }
+  GivensQr qr;
+  qr.reserve(3, 3);
+  bool thrown = false;
+  try {
+    qr.reset(4);
+  } catch (const aeroqp::ShapeError&) {
+    thrown = true;
+  }
+  CHECK(thrown);
+}
+
 void test_allocation_free() {
 #if AEROQP_ALLOC_COUNTING
   const MatrixXd J = random_matrix(6, 8);
@@ -193,6 +278,8 @@ void test_allocation_free() {
   dls.set_metric(VectorXd::Constant(8, 2.0));
   Manipulability mom(6, 8);
   HouseholderQr qr(8, 8);
+  GivensQr gqr;
+  gqr.reserve(6, 8);
   MatrixXd N(8, 8), P(8, 6), B(8, 8);
   VectorXd x(8), v(8);
   DampingSettings d;
@@ -210,6 +297,11 @@ void test_allocation_free() {
     qr.factorize(i % 2 == 0, 1e-12);
     qr.apply_qt(v);
     qr.complement_basis(B.leftCols(8 - qr.reflectors()));
+    if (i % 6 == 0) gqr.reset(6);
+    if (gqr.size() == 5) gqr.remove(i % 5);
+    gqr.append(J.col(i % 8).data(), i % 8, 1e-12);
+    gqr.solve(b.data(), x.data());
+    sink += x[0];
   }
   CHECK(aeroqp_test::allocations() == before);
   CHECK(std::isfinite(sink));
@@ -241,6 +333,7 @@ int main() {
   test_projectors();
   test_manipulability();
   test_qr();
+  test_givens_qr();
   test_allocation_free();
   test_errors();
   return aeroqp_test::report("test_linalg");

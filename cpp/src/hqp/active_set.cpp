@@ -109,6 +109,7 @@ class ActiveSetLevels {
   bool mark_member_vars(bool on_z);
   void unmark_member_vars(Index members);
   void least_squares_free(Index rp);
+  bool selection_least_squares(Index p);
   bool multipliers_eliminated(Index& worst);
   bool multipliers_selection(Index& worst);
   void sync_ws();
@@ -166,6 +167,8 @@ class ActiveSetLevels {
   // The last EQP was eqp_selection's (an eliminated EQP with N the free columns of Z; its multipliers are
   // multipliers_selection's).
   bool selection_eqp_ = false;
+  // qr_s holds the columns of the level's E_k Z that the last selection EQP left free (reset per level).
+  bool selection_qr_valid_ = false;
   Index elim_members_ = 0, elim_p_ = 0;
   // The last multiplier check, at the level's optimum (undamped), found strict_members_ of the first
   // checked_members_ working-set members strict (ws_strict): a multiplier of the right sign beyond the
@@ -696,6 +699,7 @@ void ActiveSetLevels::begin_level(int k) {
   obj_dirty_ = mt_dirty_ = true;
   res_current_ = false;
   dense_eq_ = dense_in_ = -1;
+  selection_qr_valid_ = false;
   // Values of this level's rows (apply_step only keeps the rows of the levels solved so far current).
   if (mi_ > 0) c_times(ib_, mi_, w_.y, a_.Cy);
   if (z_identity_) {  // rows times the identity
@@ -1072,10 +1076,9 @@ bool ActiveSetLevels::eqp_selection() {
     if (std::abs(gap) <= feas_tol(b)) continue;
     u[c] = gap / (coef(id, j) * a_.Z(j, c));
   }
-  // The objective in the free coordinates: (the free columns of E_k Z)^T into qr_m, g = the residuals after
-  // the fixed coordinates' move (a multiplier check at this point left the residuals current).
+  // The objective in the free coordinates: the free columns of E_k Z, g = the residuals after the fixed
+  // coordinates' move (a multiplier check at this point left the residuals current).
   mo_ = me_;
-  auto MT = a_.qr_m.matrix(p, mo_);
   for (Index i = 0; i < me_; ++i) {
     const Index row = eb_ + i;
     a_.obj_target[i] = w_.f[row];
@@ -1088,9 +1091,12 @@ bool ActiveSetLevels::eqp_selection() {
       g -= a_.EZ(i, c) * u[c];
     }
     a_.g[i] = g;
-    for (Index q = 0; q < p; ++q) MT(q, i) = a_.EZ(i, a_.coords[at(q)]);
   }
-  if (p > 0) {
+  if (p > 0 && !(p <= me_ && selection_least_squares(p))) {
+    auto MT = a_.qr_m.matrix(p, mo_);
+    for (Index i = 0; i < me_; ++i) {
+      for (Index q = 0; q < p; ++q) MT(q, i) = a_.EZ(i, a_.coords[at(q)]);
+    }
     least_squares_free(p);
     for (Index q = 0; q < p; ++q) u[a_.coords[at(q)]] = a_.u[q];
   }
@@ -1102,6 +1108,38 @@ bool ActiveSetLevels::eqp_selection() {
   eliminated_ = eliminated_in_level_ = selection_eqp_ = true;
   elim_members_ = nw;
   elim_p_ = p;
+  return true;
+}
+
+bool ActiveSetLevels::selection_least_squares(Index p) {
+  // eqp_selection's least squares over the free coordinates a_.coords[0, p) when their columns of E_k Z are
+  // of full column rank (p <= me_): u on them (into a_.dy) by the Givens QR of those columns (qr_s), updated
+  // from the level's last selection EQP - the columns no longer free leave it, the newly free ones are
+  // appended - instead of a pivoted factorization per EQP (an exchange in the working set changes one or
+  // two). False, qr_s left invalid, when a column is within the rank tolerance of the others' span: the
+  // rank-revealing least_squares_free decides then.
+  linalg::GivensQr& qr = a_.qr_s;
+  if (!selection_qr_valid_) qr.reset(me_);
+  selection_qr_valid_ = false;
+  const auto free_coord = [&](Index c) {
+    for (Index q = 0; q < p; ++q) {
+      if (a_.coords[at(q)] == c) return true;
+    }
+    return false;
+  };
+  for (Index pos = qr.size() - 1; pos >= 0; --pos) {
+    if (!free_coord(qr.id(pos))) qr.remove(pos);
+  }
+  const double tol = std::max(s_.rank_tol * a_.obj_norm.head(me_).maxCoeff(), s_.truncation);
+  for (Index q = 0; q < p; ++q) {
+    const Index c = a_.coords[at(q)];
+    bool held = false;
+    for (Index pos = 0; pos < qr.size() && !held; ++pos) held = qr.id(pos) == c;
+    if (!held && !qr.append(a_.EZ.col(c).data(), c, tol)) return false;
+  }
+  qr.solve(a_.g.data(), a_.u.data());
+  for (Index k = 0; k < p; ++k) a_.dy[qr.id(k)] = a_.u[k];
+  selection_qr_valid_ = objective_spans_ = true;
   return true;
 }
 
@@ -1792,6 +1830,7 @@ void setup_active_set(Workspace& w) {
   a.mt_applied = 0;
   a.qr_m.reserve(n, obj_max);
   a.qr_l.reserve(obj_max + n, n);
+  a.qr_s.reserve(eq_max, n);
   // F: a level's frozen rows and its strict working-set members; also M (objective rows x free directions)
   a.qr_f.reserve(std::max(n, obj_max), obj_max + n);
   a.ws.clear();

@@ -11,6 +11,7 @@
 #include "aeroqp/hqp/settings.hpp"
 #include "aeroqp/hqp/working_set_qr.hpp"
 #include "aeroqp/linalg/dls.hpp"
+#include "aeroqp/linalg/givens_qr.hpp"
 #include "aeroqp/linalg/householder_qr.hpp"
 #include "aeroqp/linalg/manipulability.hpp"
 
@@ -74,6 +75,9 @@ struct ActiveSetWork {
   std::vector<std::int8_t> frozen_var;  ///< per variable: selected alone by a row the level freezes (scratch)
   WorkingSetQr qr_m, qr_f;      ///< pivoted QR of the reduced objective / of the rows a level freezes
   linalg::HouseholderQr qr_l;   ///< damped or rank-deficient least squares
+  /// The selection EQP's least squares: the columns of E_k Z of its free coordinates (ids), updated from one
+  /// EQP of the level to the next.
+  linalg::GivensQr qr_s;
   std::vector<Index> ws;            ///< working set: hard constraint ids (< n: bound, >= n: row id - n of C)
   std::vector<std::int8_t> ws_side; ///< -1 at lower, +1 at upper
   std::vector<Index> ws_init;       ///< working set inherited from the level above (active at its end)
