@@ -118,7 +118,7 @@ class ActiveSetLevels {
   void refresh_residuals();
   double ratio_test(int& kind, Index& which, std::int8_t& side, Index skip_soft) const;
   bool multipliers_ok(Index& worst);
-  bool kkt_at_trial();
+  bool kkt_at_trial(Index& worst);
   void apply_step(double t);
   void add_ws(Index id, std::int8_t side);
   void remove_ws(Index pos);
@@ -1317,19 +1317,23 @@ bool ActiveSetLevels::hard_feasible() const {
   return true;
 }
 
-bool ActiveSetLevels::kkt_at_trial() {
+bool ActiveSetLevels::kkt_at_trial(Index& worst) {
   // The trial point y + d is the level's optimum when it keeps the hard constraints, the soft states are
-  // consistent with its values and the multipliers have their signs; otherwise y is put back (d is kept).
+  // consistent with its values and the multipliers have their signs. When only a multiplier is wrong and the
+  // level has no inequality rows (no soft states to settle), y stays at the trial point, the primal
+  // iterations' first iterate, with worst the member to drop: they would step there again and repeat the
+  // multiplier check. Otherwise y is put back (d is kept) and worst = -1.
   apply_step(1.0);
-  Index worst = -1;
-  const bool ok = hard_feasible() && soft_consistent() && multipliers_ok(worst);
-  if (!ok) {
-    res_current_ = false;
-    w_.y = a_.y0;
-    const Index rows = ib_ + mi_;
-    if (rows > 0) c_times(0, rows, w_.y, a_.Cy);
-  }
-  return ok;
+  worst = -1;
+  const bool feasible = hard_feasible() && soft_consistent();
+  if (feasible && multipliers_ok(worst)) return true;
+  if (feasible && mi_ == 0 && worst >= 0) return false;
+  worst = -1;
+  res_current_ = false;
+  w_.y = a_.y0;
+  const Index rows = ib_ + mi_;
+  if (rows > 0) c_times(0, rows, w_.y, a_.Cy);
+  return false;
 }
 
 int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
@@ -1360,6 +1364,7 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
   // After a failed warm trial y is back at its start with the trial's working set: the trial's d is the
   // first step of the primal iterations (the same EQP), unless the soft states change before them.
   bool trial_step = false;
+  Index trial_worst = -1;
   if (warm && !lean) {
     clear_ws();
     const std::size_t base = static_cast<std::size_t>(k) * static_cast<std::size_t>(n_);
@@ -1372,7 +1377,7 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
     ++it;
     eqp();
     trial_step = a_.d.allFinite();
-    done = trial_step && kkt_at_trial();
+    done = trial_step && kkt_at_trial(trial_worst);
   }
   if (!done) {
     // Primal active set from y_start. After a failed warm trial the guessed working set is kept: its
@@ -1384,6 +1389,10 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
       for (std::size_t i = 0; i < a_.ws_init.size(); ++i) add_ws(a_.ws_init[i], a_.ws_init_side[i]);
     }
     if (soft_from_values()) trial_step = false;
+    if (trial_worst >= 0) {  // y at the trial point: the member with the wrong multiplier leaves
+      remove_ws(trial_worst);
+      trial_step = false;
+    }
     Index last_flip = -1;
     while (true) {
       if (trial_step) {
