@@ -186,3 +186,30 @@ def test_cascade_skips_a_level_whose_bounds_are_beyond_proxqp_range():
     assert h.results.level_status[0] == "infeasible"
     assert h.results.level_iterations[1] < 500, list(h.results.level_iterations)
     np.testing.assert_allclose(x, [0.0, -1.0], atol=1e-6)  # x_0 frozen at its value, x_1 free for level 1
+
+
+
+def test_cascade_skips_a_level_whose_target_is_beyond_proxqp_range():
+    """Found by `make fuzz` (a slow call, 1 s): level 0's rows (~1e-14) with targets ~4.6e18, scaled by their
+    largest row norm, ask for values ~1e31, beyond proxqp's infinity; its minimiser at ~4e31 gave level 1's
+    unit-scaled rows values ~1e26 that their clipped infinite bounds (1e20) cut off, and proxqp ran 47000
+    iterations to its cap there. Such a level is now skipped and reported, like one with a bound beyond."""
+    level0 = aq.Equality(
+        [[-7.13e-16, -5.70e-15], [6.76e-14, 5.41e-13], [-2.09e-14, -1.67e-13], [-7.13e-16, -5.70e-15]],
+        [4.6e18, 4.6e18, -4.6e18, -4.6e18],
+        weight=[5.0, 5.0, 5.0, 5.0],
+    )
+    inf = np.inf
+    level1 = [
+        aq.Inequality(
+            [[1.55e-6, -1.63e-5], [-3.30e-6, -4.93e-6], [1.55e-6, -1.63e-5]], [-inf, -inf, -1.08], [3.44, -3.16, 4.66]
+        ),
+        aq.Inequality([[0.090, 0.107], [-0.055, -0.059]], [-inf, -inf], [-1.08, -2.43]),
+    ]
+    h = aq.HQP(2, backend="cascade")
+    h.add_level([level0])
+    h.add_level(level1)
+    x = h.solve()
+    assert h.results.status == "numerical_failure" and h.results.level_iterations[0] == 0
+    assert h.results.level_iterations[1] < 500, list(h.results.level_iterations)
+    assert np.all(np.isfinite(x))

@@ -1362,7 +1362,8 @@ int ActiveSetLevels::solve_level(int k, SolveStatus& status) {
   a_.ws_init_side.assign(a_.ws_side.begin(), a_.ws_side.end());
   bool done = false;
   // After a failed warm trial y is back at its start with the trial's working set: the trial's d is the
-  // first step of the primal iterations (the same EQP), unless the soft states change before them.
+  // first step of the primal iterations (the same EQP), unless the soft states change before them. A trial
+  // that failed on a multiplier alone left y at the trial point instead (trial_worst: the member to drop).
   bool trial_step = false;
   Index trial_worst = -1;
   if (warm && !lean) {

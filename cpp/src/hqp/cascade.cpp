@@ -147,6 +147,12 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
     L.H.bottomRightCorner(mi, mi).setIdentity();
     L.g.head(n).noalias() = -1.0 * (L.E.transpose() * L.f);  // (a scalar times a product: no temporary)
     L.g.head(n) -= (damping * damping) * w.y;
+    // A scaled target beyond proxqp's infinity (the level's minimiser is at least as far) cannot be resolved
+    // by its absolute tolerance: the level is skipped, as one with a bound there is (below). Found by `make
+    // fuzz`: rows ~1e-14 with targets ~4.6e18 put level 0's minimiser at 4e31, where the unit-scaled rows of
+    // level 1 had values ~1e26 that their clipped infinite bounds (1e20) cut off: proxqp ran to its cap on
+    // level 1 (47000 iterations, 1 s).
+    bool beyond_range = L.f.size() > 0 && L.f.cwiseAbs().maxCoeff() > kBig;
     // Higher levels: equality rows frozen at their current (optimal) values.
     const Index n_eq = L.A.rows();
     for (Index i = 0; i < n_eq; ++i) {
@@ -172,12 +178,11 @@ SolveStatus solve_cascade(const Settings& s, Workspace& w, Results& res) {
         L.u[row] = clip(r.of(w.up[i]));
       }
     }
-    bool beyond_range = false;  // a row of the level demands a value beyond proxqp's infinity (see below)
     for (Index i = 0; i < mi; ++i, ++row) {  // slack v / sigma: the level's rows scaled by 1 / sigma
       L.C.row(row).head(n) = sigma.of(Ck.row(i));
       L.C(row, n + i) = -1.0;
       const double lo = sigma.of(w.lo[e.in_begin + i]), up = sigma.of(w.up[e.in_begin + i]);
-      beyond_range = beyond_range || lo > kBig || up < -kBig;
+      beyond_range = beyond_range || lo > kBig || up < -kBig;  // a bound beyond proxqp's infinity
       L.l[row] = clip(lo);
       L.u[row] = clip(up);
     }
