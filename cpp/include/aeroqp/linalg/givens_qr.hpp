@@ -9,7 +9,7 @@ namespace aeroqp::linalg {
 
 using Eigen::Index;
 
-/// M Q-R factorization M = Q [R; 0], M (rows x size()) of full column rank, Q (rows x rows) orthogonal, R
+/// The factorization M = Q [R; 0] of M (rows x size(), of full column rank): Q (rows x rows) orthogonal, R
 /// (size() x size()) upper triangular. Each column carries the caller's id (the column of the matrix it was
 /// taken from). Capacity-sized: nothing allocates after reserve().
 class GivensQr {
