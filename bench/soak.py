@@ -22,14 +22,20 @@ the time of a fixed-cost reference call made right after it: a second, identical
 same configuration every cycle (same code, same size, same iterations each time), so the spread of its
 time is the machine's, not the solver's.
 
-The solver's own spread is measured in lockstep: REPLICAS more, identical ControlSteps get the controller's
-inputs every cycle and solve the very same problem from the very same warm start right after it (their
-commands must equal the controller's bit for bit: a determinism check). Per step, the shortest of the
-1 + REPLICAS C++ solve times is that problem's solve time with the machine's interruptions filtered out
-(a stop of the VM or the OS hits one call in ~50 here, all three in ~1e5), and its distribution over the
-run is the solver's timing distribution: iterations, active-set changes and cache state, not the host. Both
-that and the unfiltered distributions are reported against the 3 x median target, and the lockstep-min tail
-is split by iteration count (each count's steps, its own p99 and its share of the slowest 0.1 %).
+The solver's own spread is measured in lockstep: more, identical ControlSteps (the replicas) get the
+controller's inputs and solve the very same sequence of problems from the very same warm starts (their
+commands must equal the controller's bit for bit: a determinism check), each REPLICA_LAGS[i] cycles after
+the controller did. The lags are far apart because the machine's slow phases are long: on the 2-core VM
+this was written on, a call runs 1.3-2x slower in ~15 % of the cycles, in phases that last ~1 s (a slow
+solve is followed by a slow one 1000 cycles later in half the cases, 10000 cycles later no more often than
+anywhere). Per step, the shortest of the 1 + len(REPLICA_LAGS) C++ solve times is that problem's solve
+time with the machine's interruptions filtered out, and its distribution over the run is the solver's
+timing distribution: iterations, active-set changes and cache state, not the host. (The controller's own
+call is seldom that shortest one: it comes after the loop's checks of the last cycle, and a dozen small
+numpy calls right before a solve make it ~1.8x slower here, the solver's code being out of the caches.)
+Both that and the unfiltered distributions are reported against the 3 x median target, and the
+lockstep-min tail is split by iteration count (each count's steps, its own p99 and its share of the
+slowest 0.1 %).
 
     python bench/soak.py --steps 1000000 --json out/soak.json
 """
@@ -45,6 +51,7 @@ import resource
 import sys
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -59,7 +66,38 @@ SEA_STATE = (0.04, 0.03, 0.8, 0.5)  # roll / pitch amplitude (rad) and angular f
 TARGET_RADIUS, TARGET_PERIOD, TARGET_HEAVE = 0.6, 6.0, 0.35  # m, s, m: a tilted circle, faster than the
 # velocity bounds allow in part of it (0.63 m/s horizontally + heave), chosen
 WINDOW = 10_000  # steps per statistics window
-REPLICAS = 2  # lockstep copies of the controller (see the module docstring)
+REPLICA_LAGS = (0, 10_000, 20_000, 30_000)  # cycles each lockstep replica trails the controller by (docstring)
+
+
+class Cycle(NamedTuple):
+    """One cycle's inputs of the ControlStep and the command it returned: the end-effector target (4 x 4,
+    m) and its twist (6: m/s, rad/s), the configuration before the step (n_dof: m, rad), the passive pitch
+    and roll rates (2, rad/s) and the actuated velocities x (n: m/s, rad/s)."""
+
+    T_world_desired: np.ndarray
+    twist: np.ndarray
+    zeta: np.ndarray
+    rates: np.ndarray
+    x: np.ndarray
+
+
+class History:
+    """The controller's last ``size`` cycles, for the replicas that trail it; preallocated (and written) at
+    construction, so that it does not show as memory growth of the run."""
+
+    def __init__(self, size: int, n_dof: int, n: int) -> None:
+        shapes = {"T_world_desired": (4, 4), "twist": (6,), "zeta": (n_dof,), "rates": (2,), "x": (n,)}
+        self.arrays = {name: np.full((size, *shape), np.nan) for name, shape in shapes.items()}
+        self.size = size
+
+    def put(self, g: int, cycle: Cycle) -> None:
+        """Stores cycle g (overwriting cycle g - size)."""
+        for name, value in cycle._asdict().items():
+            self.arrays[name][g % self.size] = value
+
+    def get(self, g: int) -> Cycle:
+        """Cycle g (views into the buffers), if it is one of the last ``size`` stored."""
+        return Cycle(**{name: a[g % self.size] for name, a in self.arrays.items()})
 
 
 class Controller:
@@ -109,44 +147,38 @@ class Controller:
         rates = np.array([a_p * w_p * math.cos(w_p * t), a_r * w_r * math.cos(w_r * t)])
         return angles, rates
 
-    def step(self, replicas: tuple[Replica, ...] = ()) -> tuple[np.ndarray, int, int]:
-        """One cycle; returns (x, control-step wall time in ns, its thread CPU time in ns), both timed from
-        Python around the one ControlStep call. Each of ``replicas`` then solves the same cycle."""
+    def step(self) -> tuple[Cycle, int, int]:
+        """One cycle; returns its inputs and command, the control-step wall time in ns and its thread CPU
+        time in ns, both timed from Python around the one ControlStep call."""
         T_world_desired, twist = self.target(self.t)
         self.control.set_pose_target(self.ee, T_world_desired, twist)
         rates = self.passive_motion(self.t)[1]
+        zeta = self.zeta.copy()
         start, cpu = time.perf_counter_ns(), time.thread_time_ns()
         x = self.control.step(self.zeta, rates)
         step_ns, step_cpu_ns = time.perf_counter_ns() - start, time.thread_time_ns() - cpu
-        for replica in replicas:
-            replica.step(T_world_desired, twist, self.zeta, rates, x)
         self.zeta[self.actuated] += DT * x
         self.zeta[self.passive] = self.passive_motion(self.t + DT)[0]
         self.t += DT
-        return x, step_ns, step_cpu_ns
+        return Cycle(T_world_desired, twist, zeta, rates, x.copy()), step_ns, step_cpu_ns
 
 
 class Replica:
-    """An identical ControlStep given the controller's inputs every cycle (set up with it, before any step):
-    it holds the same state and solves the same problem from the same warm start."""
+    """An identical ControlStep given the controller's cycles ``lag`` cycles after it (set up with it, before
+    any step): it holds the same state and solves the same problems from the same warm starts."""
 
-    def __init__(self, controller: Controller) -> None:
+    def __init__(self, controller: Controller, lag: int) -> None:
         _, self.ee, self.control = controller._control_step()
-        self.solve_ns = 0.0
-        self.wall_ns = 0
-        self.mismatch = False
+        self.lag = lag
 
-    def step(
-        self, T_world_desired: np.ndarray, twist: np.ndarray, zeta: np.ndarray, rates: np.ndarray, x: np.ndarray
-    ) -> None:
-        """The controller's cycle again: its C++ solve time (ns), the wall time of the call and whether its
-        command differs from the controller's x in any bit."""
-        self.control.set_pose_target(self.ee, T_world_desired, twist)
+    def solve(self, cycle: Cycle) -> tuple[float, int, bool]:
+        """The controller's cycle again: its C++ solve time (ns), the wall time of the call (ns) and whether
+        its command differs from the controller's in any bit."""
+        self.control.set_pose_target(self.ee, cycle.T_world_desired, cycle.twist)
         start = time.perf_counter_ns()
-        x_replica = self.control.step(zeta, rates)
-        self.wall_ns = time.perf_counter_ns() - start
-        self.solve_ns = 1e3 * self.control.results.solve_time_us
-        self.mismatch = not np.array_equal(x_replica, x)
+        x = self.control.step(cycle.zeta, cycle.rates)
+        wall_ns = time.perf_counter_ns() - start
+        return 1e3 * self.control.results.solve_time_us, wall_ns, not np.array_equal(x, cycle.x)
 
 
 class Reference:
@@ -193,9 +225,27 @@ def _tail(ns: np.ndarray, median: float) -> np.ndarray:
 def run(steps: int, warmup: int = 2000) -> dict:
     """Runs the soak; returns the report (see the module docstring)."""
     c = Controller()
-    replicas = tuple(Replica(c) for _ in range(REPLICAS))
-    for _ in range(warmup):
-        c.step(replicas)
+    replicas = tuple(Replica(c, lag) for lag in REPLICA_LAGS)
+    history = History(max(REPLICA_LAGS) + 1, c.robot.n_dof, len(c.actuated))
+    # per measured step and replica: C++ solve time (ns), wall time of the call (ns), command mismatch
+    replica_solver_ns = np.full((len(replicas), steps), np.inf)
+    replica_ns = np.full((len(replicas), steps), np.iinfo(np.int64).max, dtype=np.int64)
+    replica_mismatch = np.full((len(replicas), steps), False)
+
+    def replay(g: int) -> None:
+        """Cycle g of the controller is stored: each replica solves cycle g - its lag (the times of the measured
+        steps are kept)."""
+        for i, replica in enumerate(replicas):
+            if g >= replica.lag:
+                cycle = g - replica.lag
+                times = replica.solve(history.get(cycle))
+                if 0 <= cycle - warmup < steps:
+                    k = cycle - warmup
+                    replica_solver_ns[i, k], replica_ns[i, k], replica_mismatch[i, k] = times
+
+    for g in range(warmup):
+        history.put(g, c.step()[0])
+        replay(g)
     ref = Reference(c)
     gc.collect()
     collections = [0]
@@ -204,9 +254,6 @@ def run(steps: int, warmup: int = 2000) -> dict:
     # RSS growth of the controller over the run).
     step_ns, step_cpu_ns, ref_ns, ref_cpu_ns = (np.full(steps, -1, dtype=np.int64) for _ in range(4))
     solver_ns, ref_solver_ns = (np.full(steps, -1.0) for _ in range(2))  # C++ solve_time_us x 1e3
-    lockstep_solver_ns = np.full(steps, -1.0)  # the shortest C++ solve of the controller and its replicas
-    lockstep_ns = np.full(steps, -1, dtype=np.int64)  # the same for the wall time of the call from Python
-    mismatch_steps = 0
     iterations, preempted, ref_preempted, gc_steps = (np.full(steps, -1, dtype=np.int32) for _ in range(4))
     windows = []
     window = {"limit_violation": 0.0, "bound_violation": 0.0, "ee_error": 0.0, "best_effort": 0, "active": 0}
@@ -217,18 +264,18 @@ def run(steps: int, warmup: int = 2000) -> dict:
     start_all = time.perf_counter()
     for k in range(steps):
         gc_before, switches = collections[0], resource.getrusage(thread).ru_nivcsw
-        x, step_ns[k], step_cpu_ns[k] = c.step(replicas)
+        cycle, step_ns[k], step_cpu_ns[k] = c.step()
         switches_mid = resource.getrusage(thread).ru_nivcsw
+        x = cycle.x
         results = c.control.results
         solver_ns[k] = 1e3 * results.solve_time_us
-        lockstep_solver_ns[k] = min(solver_ns[k], *(r.solve_ns for r in replicas))
-        lockstep_ns[k] = min(step_ns[k], *(r.wall_ns for r in replicas))
-        mismatch_steps += any(r.mismatch for r in replicas)
         iterations[k] = results.iterations
         ref_ns[k], ref_cpu_ns[k], ref_solver_us = ref.call()
         ref_solver_ns[k] = 1e3 * ref_solver_us
         ref_preempted[k] = resource.getrusage(thread).ru_nivcsw - switches_mid
         preempted[k] = switches_mid - switches
+        history.put(warmup + k, cycle)
+        replay(warmup + k)
         if not np.isfinite(x).all() or not np.isfinite(c.zeta).all():
             nan_steps += 1
             break
@@ -245,6 +292,17 @@ def run(steps: int, warmup: int = 2000) -> dict:
             rss.append(rss_mb())
     wall = time.perf_counter() - start_all
     done = len(windows) * WINDOW if nan_steps == 0 else k
+    if nan_steps == 0:  # the replicas catch up on the last cycles, with the loop going on as it did
+        for g in range(warmup + steps, warmup + steps + max(REPLICA_LAGS)):
+            history.put(g, c.step()[0])
+            ref.call()
+            replay(g)
+    # the shortest C++ solve of each step's problem by the controller and its replicas, and the same for the
+    # wall time of the call from Python
+    lockstep_solver_ns = np.minimum(solver_ns, replica_solver_ns.min(axis=0))
+    lockstep_ns = np.minimum(step_ns, replica_ns.min(axis=0))
+    mismatch_steps = int(replica_mismatch[:, :done].any(axis=0).sum())
+    unsolved = int(np.isinf(replica_solver_ns[:, :done]).sum())  # replica solves missing (none expected)
     timed = (step_ns, step_cpu_ns, ref_ns, ref_cpu_ns, solver_ns, ref_solver_ns, lockstep_solver_ns, lockstep_ns)
     step_ns, step_cpu_ns, ref_ns, ref_cpu_ns, solver_ns, ref_solver_ns, lockstep_solver_ns, lockstep_ns = (
         a[:done] for a in timed
@@ -277,10 +335,13 @@ def run(steps: int, warmup: int = 2000) -> dict:
         "solver_cpp_lockstep_min": lockstep_solver,
         "solve_lockstep_min": lockstep,
         "lockstep": {
-            "replicas": REPLICAS,
+            "replicas": len(REPLICA_LAGS),
+            "replica_lags_cycles": list(REPLICA_LAGS),
             "definition": "per step, the shortest of the controller's and its identical replicas' times on "
-            "the same problem from the same warm start (machine interruptions filtered out)",
+            "the same problem from the same warm start, solved at other times (the replicas trail the "
+            "controller by replica_lags_cycles cycles): the machine's interruptions filtered out",
             "mismatch_steps": mismatch_steps,
+            "unsolved_replica_steps": unsolved,
         },
         "reference_fixed_cost": reference,
         "reference_fixed_cost_solver_cpp": ref_solver,
@@ -378,6 +439,7 @@ def run(steps: int, warmup: int = 2000) -> dict:
     report["passed"] = bool(
         nan_steps == 0
         and mismatch_steps == 0
+        and unsolved == 0
         and report["constraints"]["joint_limit_violation_max"] <= 1e-3
         and report["constraints"]["velocity_bound_violation_max"] <= 1e-9
         and report["constraints"]["joint_limit_violation_last_window"]

@@ -25,9 +25,10 @@ def test_short_soak():
     # the solve timed inside C++ is part of the Python-timed call, so it is shorter at every percentile
     solver, step = report["solver_cpp"], report["solve"]
     assert 0.0 < solver["median_us"] < step["median_us"] and solver["p99_us"] <= step["p99_us"]
-    # the replicas solved every cycle bit for bit as the controller did, and the shortest of the three solves
-    # of a cycle is never longer than the controller's
-    assert report["lockstep"]["mismatch_steps"] == 0
+    # the replicas (trailing the controller by soak.REPLICA_LAGS cycles: the last ones solve most of this
+    # short run's cycles after it, catching up) solved every cycle, bit for bit as the controller did, and
+    # the shortest of the solves of a cycle is never longer than the controller's
+    assert report["lockstep"]["mismatch_steps"] == 0 and report["lockstep"]["unsolved_replica_steps"] == 0
     lockstep = report["solver_cpp_lockstep_min"]
     assert 0.0 < lockstep["median_us"] <= solver["median_us"] and lockstep["max_us"] <= solver["max_us"]
     assert report["passed"]
