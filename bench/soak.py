@@ -32,7 +32,9 @@ anywhere). Per step, the shortest of the 1 + len(REPLICA_LAGS) C++ solve times i
 time with the machine's interruptions filtered out, and its distribution over the run is the solver's
 timing distribution: iterations, active-set changes and cache state, not the host. (The controller's own
 call is seldom that shortest one: it comes after the loop's checks of the last cycle, and a dozen small
-numpy calls right before a solve make it ~1.8x slower here, the solver's code being out of the caches.)
+numpy calls right before a solve make it ~1.8x slower here. A 1.6 MB array sum in their place costs only
+1.2x, and cachegrind counts the same L1i misses per solve either way: most likely the branch predictors,
+trained on numpy's code then.)
 Both that and the unfiltered distributions are reported against the 3 x median target, and the
 lockstep-min tail is split by iteration count (each count's steps, its own p99 and its share of the
 slowest 0.1 %).
