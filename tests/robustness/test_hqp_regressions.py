@@ -188,7 +188,6 @@ def test_cascade_skips_a_level_whose_bounds_are_beyond_proxqp_range():
     np.testing.assert_allclose(x, [0.0, -1.0], atol=1e-6)  # x_0 frozen at its value, x_1 free for level 1
 
 
-
 def test_cascade_skips_a_level_whose_target_is_beyond_proxqp_range():
     """Found by `make fuzz` (a slow call, 1 s): level 0's rows (~1e-14) with targets ~4.6e18, scaled by their
     largest row norm, ask for values ~1e31, beyond proxqp's infinity; its minimiser at ~4e31 gave level 1's
